@@ -1,0 +1,190 @@
+"""Delta semantics: how a delta command ``Δ`` becomes the next pose, and exact rollouts.
+
+A command moves either the robot or its camera (``Target``), with a delta read in the
+body frame (``T @ Δ``), the world frame (``Δ @ T``) or the world-aligned frame at the body
+origin (translate along world axes, turn about the body origin) — see ``Frame``.
+
+For a camera target the *camera* frame makes the motion and the robot follows rigidly::
+
+    T_world_camera' = T_world_camera.apply(Δ, frame)
+    T_world_robot'  = T_world_camera' @ T_robot_camera⁻¹
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from se2sim.lie import SE2
+
+
+class Frame(str, Enum):
+    """The frame a delta is expressed in. Members compare equal to their strings."""
+
+    BODY = "body"
+    WORLD = "world"
+    ALIGNED = "aligned"
+
+    @classmethod
+    def parse(cls, value: Any, name: str = "frame") -> Frame:
+        try:
+            return cls(value)
+        except ValueError:
+            allowed = ", ".join(repr(m.value) for m in cls)
+            raise ValueError(f"{name} must be one of {allowed}, got {value!r}") from None
+
+
+class Target(str, Enum):
+    """Which frame a command moves: the robot body or the camera mounted on it."""
+
+    ROBOT = "robot"
+    CAMERA = "camera"
+
+    @classmethod
+    def parse(cls, value: Any, name: str = "target") -> Target:
+        try:
+            return cls(value)
+        except ValueError:
+            allowed = ", ".join(repr(m.value) for m in cls)
+            raise ValueError(f"{name} must be one of {allowed}, got {value!r}") from None
+
+
+def target_pose(
+    T_world_robot: SE2,
+    delta: SE2,
+    frame: Frame | str = Frame.BODY,
+    target: Target | str = Target.ROBOT,
+    T_robot_camera: SE2 | None = None,
+) -> SE2:
+    """The robot pose after moving ``target`` by ``delta`` read in ``frame``.
+
+    ``T_robot_camera`` is needed for a camera target. Broadcasts over batches (a batch of
+    deltas gives a batch of poses). Exact: no physics involved.
+    """
+    if target == Target.ROBOT:
+        return T_world_robot.apply(delta, frame)
+    if target != Target.CAMERA:
+        Target.parse(target)
+    if T_robot_camera is None:
+        raise ValueError("T_robot_camera is required for a camera target")
+    T_world_camera = T_world_robot @ T_robot_camera
+    return T_world_camera.apply(delta, frame) @ T_robot_camera.inverse()
+
+
+def path_poses(
+    T_world_robot: SE2,
+    delta: SE2,
+    s: np.ndarray,
+    frame: Frame | str = Frame.BODY,
+    target: Target | str = Target.ROBOT,
+    T_robot_camera: SE2 | None = None,
+) -> SE2:
+    """Robot poses along the exact motion of a command, at fractions ``s`` ``(n,)`` in [0, 1].
+
+    The path applies ``Exp(s · Log Δ)`` with the command's own formula, so a body-frame
+    command follows ``T · Exp(sξ)`` (a screw in the body frame) and a world-frame command
+    ``Exp(sξ) · T`` (a world-frame rotation swings the robot about the world origin).
+    """
+    xi = delta.log()
+    partial = SE2.exp(np.multiply.outer(np.asarray(s, dtype=np.float64), xi))
+    return target_pose(T_world_robot, partial, frame, target, T_robot_camera)
+
+
+@dataclass(frozen=True)
+class Command:
+    """One delta command: ``delta`` read in ``frame``, moving ``target``."""
+
+    delta: SE2
+    frame: Frame = Frame.BODY
+    target: Target = Target.ROBOT
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.delta, SE2) or self.delta.shape != ():
+            raise ValueError("delta must be a single SE2 pose")
+        object.__setattr__(self, "frame", Frame.parse(self.frame))
+        object.__setattr__(self, "target", Target.parse(self.target))
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A sequence of robot poses and the commands between them.
+
+    ``poses``: ``SE2`` of shape ``(N + 1,)``, ``T_world_robot`` at each step [m, rad];
+    ``times``: ``(N + 1,)`` seconds; ``commands``: the ``N`` commands, ``commands[k]``
+    taking ``poses[k]`` toward ``poses[k + 1]``.
+    """
+
+    poses: SE2
+    times: np.ndarray
+    commands: tuple[Command, ...]
+
+    def __post_init__(self) -> None:
+        n = len(self.poses)
+        if self.times.shape != (n,):
+            raise ValueError(f"times must have shape ({n},), got {self.times.shape}")
+        if len(self.commands) != n - 1:
+            raise ValueError(f"need {n - 1} commands for {n} poses, got {len(self.commands)}")
+
+    def __len__(self) -> int:
+        """Number of steps (commands)."""
+        return len(self.commands)
+
+    @property
+    def deltas(self) -> SE2:
+        """The commanded deltas as one ``SE2`` batch ``(N,)``."""
+        if not self.commands:
+            return SE2.identity(shape=(0,))
+        return SE2.stack([cmd.delta for cmd in self.commands])
+
+    @property
+    def path_length(self) -> float:
+        """Length of the polyline through the robot positions [m]."""
+        xy = self.poses.translation
+        return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
+
+
+def as_commands(
+    deltas: Sequence[SE2] | SE2,
+    frame: Frame | str | Sequence[Frame | str] = Frame.BODY,
+    target: Target | str | Sequence[Target | str] = Target.ROBOT,
+) -> tuple[Command, ...]:
+    """Commands from deltas with one frame/target for all or one per delta."""
+    items = list(deltas) if not isinstance(deltas, SE2) or deltas.shape != () else [deltas]
+    n = len(items)
+
+    def per_delta(value: Any, name: str) -> list[Any]:
+        if isinstance(value, str):
+            return [value] * n
+        values = list(value)
+        if len(values) != n:
+            raise ValueError(f"{name} must be one value or {n} values, got {len(values)}")
+        return values
+
+    frames = per_delta(frame, "frame")
+    targets = per_delta(target, "target")
+    return tuple(Command(d, f, t) for d, f, t in zip(items, frames, targets, strict=True))
+
+
+def rollout(
+    T0: SE2,
+    deltas: Sequence[SE2] | SE2,
+    frame: Frame | str | Sequence[Frame | str] = Frame.BODY,
+    target: Target | str | Sequence[Target | str] = Target.ROBOT,
+    T_robot_camera: SE2 | None = None,
+    dt: float = 1.0,
+) -> Trajectory:
+    """The exact, physics-free trajectory of applying ``deltas`` one after another from ``T0``.
+
+    ``frame`` / ``target`` are one value for all steps or one per step; ``dt`` [s] spaces the
+    recorded times.
+    """
+    commands = as_commands(deltas, frame, target)
+    poses = [T0]
+    for cmd in commands:
+        poses.append(target_pose(poses[-1], cmd.delta, cmd.frame, cmd.target, T_robot_camera))
+    times = dt * np.arange(len(poses), dtype=np.float64)
+    return Trajectory(SE2.stack(poses), times, commands)

@@ -1,0 +1,14 @@
+"""The physics world (pymunk): configuration and simulation. The only pymunk importer."""
+
+from se2sim.world.config import CameraConfig, Obstacle, RobotConfig, WorldConfig
+from se2sim.world.sim import StepObserver, StepResult, World
+
+__all__ = [
+    "CameraConfig",
+    "Obstacle",
+    "RobotConfig",
+    "StepObserver",
+    "StepResult",
+    "World",
+    "WorldConfig",
+]
