@@ -48,7 +48,9 @@ class CameraMount:
         if not (0.0 < self.fov <= 2.0 * math.pi):
             raise ValueError(f"fov must be in (0, 2π] rad, got {self.fov}")
         if not (self.max_range > 0.0 and math.isfinite(self.max_range)):
-            raise ValueError(f"max_range must be a positive finite distance [m], got {self.max_range}")
+            raise ValueError(
+                f"max_range must be a positive finite distance [m], got {self.max_range}"
+            )
 
     def camera_pose(self, T_world_robot: SE2) -> SE2:
         """``T_world_camera = T_world_robot @ T_robot_camera``."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -22,7 +22,7 @@ import numpy as np
 from se2sim.lie import SE2
 
 
-class Frame(str, Enum):
+class Frame(StrEnum):
     """The frame a delta is expressed in. Members compare equal to their strings."""
 
     BODY = "body"
@@ -38,7 +38,7 @@ class Frame(str, Enum):
             raise ValueError(f"{name} must be one of {allowed}, got {value!r}") from None
 
 
-class Target(str, Enum):
+class Target(StrEnum):
     """Which frame a command moves: the robot body or the camera mounted on it."""
 
     ROBOT = "robot"

@@ -110,6 +110,8 @@ def points_to_complex(name: str, points: Any) -> tuple[Scalar, bool]:
 def complex_to_points(z: Any) -> np.ndarray:
     """Complex ``x + iy`` back to float64 points ``(..., 2)``."""
     z = np.asarray(z, dtype=np.complex128)
+    if z.ndim == 0:
+        return np.array([z.real, z.imag])
     return np.ascontiguousarray(z)[..., None].view(np.float64)
 
 

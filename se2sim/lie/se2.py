@@ -128,9 +128,15 @@ class SE2:
             vx, vy, w = arr.tolist()
             if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(w)):
                 raise ValueError(f"xi must be finite, got {arr}")
-            half, sinc = c.half_angle_terms(w)
-            return cls._make(half * half, complex(vx, vy) * half * sinc)
-        arr = c.as_float_array("xi", arr)
+            # Inline single-pose path (same formulas as c.half_angle_terms, no calls).
+            a = 0.5 * w
+            sin_a = math.sin(a)
+            half = complex(math.cos(a), sin_a)
+            out = object.__new__(cls)
+            out._rot = half * half
+            out._trans = complex(vx, vy) * half * (sin_a / a if a != 0.0 else 1.0)
+            return out
+        arr = np.ascontiguousarray(c.as_float_array("xi", arr))  # for the complex view below
         c.check_shape("xi", arr, (3,))
         w = arr[..., 2]
         half, sinc = c.half_angle_terms(w)
@@ -210,6 +216,11 @@ class SE2:
     # -- group operations -----------------------------------------------------------------
     def __matmul__(self, other: Any) -> Any:
         """``T @ U`` composes poses; ``T @ p`` maps points ``p`` ``(..., 2)`` [m]."""
+        if type(other) is SE2 and type(self._rot) is complex and type(other._rot) is complex:
+            out = object.__new__(SE2)  # single poses: skip _make's checks
+            out._rot = self._rot * other._rot
+            out._trans = self._trans + self._rot * other._trans
+            return out
         if isinstance(other, SE2):
             return SE2._make(self._rot * other._rot, self._trans + self._rot * other._trans)
         if isinstance(other, SO2):
@@ -229,6 +240,14 @@ class SE2:
 
     def log(self) -> np.ndarray:
         """Logarithm ``(..., 3)`` = ``(vx, vy, ω)``, ω in (-π, π]; well defined at ω = π."""
+        r = self._rot
+        if type(r) is complex:  # single pose, inline
+            w = math.atan2(r.imag, r.real)
+            w = math.pi if w == -math.pi else w
+            a = 0.5 * w
+            sin_a = math.sin(a)
+            v = self._trans * complex(math.cos(a), -sin_a) / (sin_a / a if a != 0.0 else 1.0)
+            return np.array([v.real, v.imag, w])
         w = c.angle_of(self._rot)
         half, sinc = c.half_angle_terms(w)
         v = self._trans * half.conjugate() / sinc

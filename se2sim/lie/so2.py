@@ -27,7 +27,9 @@ class SO2:
         c.check_shape("params", p, (2,))
         norm_err = float(np.max(np.abs(np.hypot(p[..., 0], p[..., 1]) - 1.0), initial=0.0))
         if norm_err > 1e-9:
-            raise ValueError(f"params is not a unit complex: ||(c, s)| − 1| = {norm_err:.1e} > 1e-9")
+            raise ValueError(
+                f"params is not a unit complex: ||(c, s)| − 1| = {norm_err:.1e} > 1e-9"
+            )
         self._z = c.freeze(p[..., 0] + 1j * p[..., 1])
 
     @classmethod

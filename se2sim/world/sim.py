@@ -29,13 +29,9 @@ import pymunk
 
 from se2sim.camera import Observation
 from se2sim.lie import SE2
-from se2sim.motion import Frame, Target, path_poses, target_pose
-from se2sim.world.config import Obstacle, WorldConfig
-
-ROBOT_TYPE = 1
-STATIC_TYPE = 2
-MOVABLE_TYPE = 3
-GRAVITY = 9.81  # [m/s²], only for the obstacles' Coulomb friction against the floor
+from se2sim.motion import Command, Frame, Target, path_poses, target_pose
+from se2sim.world.config import WorldConfig
+from se2sim.world.scene import ROBOT_TYPE, Scene
 
 
 class StepObserver(Protocol):
@@ -78,98 +74,20 @@ class World:
     """
 
     def __init__(self, config: WorldConfig | None = None,
-                 observer: StepObserver | None = None) -> None:
+                 recorder: StepObserver | None = None) -> None:
         self.config = config if config is not None else WorldConfig()
         self.mount = self.config.camera.mount()
         self.landmarks = np.array(self.config.landmarks, dtype=np.float64).reshape(-1, 2)
-        self.observer = observer
-        self.space = self._make_space()
-        self._labels: dict[pymunk.Shape, str] = {}
-        self._build_walls()
-        self._movable: list[tuple[pymunk.Body, Obstacle]] = []
-        self._build_obstacles()
-        self._robot, self._robot_shape = self._build_robot()
+        self.recorder = recorder
+        self.last_command: Command | None = None
         self._goal = (0.0, 0.0, 0.0)
         self._speed_cap = (math.inf, math.inf)
         self._contact = _ContactLog()
-        self.space.on_collision(ROBOT_TYPE, None, post_solve=self._contact.on_post_solve)
+        self._scene = self._new_scene()
         self._pose = SE2.identity()
         self.step_count = 0
         self.time = 0.0
         self.reset()
-
-    # -- building -------------------------------------------------------------------------
-    def _make_space(self) -> pymunk.Space:
-        space = pymunk.Space()
-        space.gravity = (0.0, 0.0)
-        space.iterations = self.config.solver_iterations
-        space.collision_slop = self.config.collision_slop
-        # Push overlaps out fully within one substep (pymunk's game-tuned default fixes 10%
-        # per 1/60 s), so that the idle substep ends each control step out of the wall.
-        space.collision_bias = 0.0
-        return space
-
-    def _add_static(self, shape: pymunk.Shape, label: str, friction: float) -> None:
-        shape.friction = friction
-        shape.elasticity = 0.0
-        shape.collision_type = STATIC_TYPE
-        self._labels[shape] = label
-        self.space.add(shape)
-
-    def _build_walls(self) -> None:
-        if not self.config.walls:
-            return
-        w, h = self.config.arena
-        t = self.config.wall_thickness
-        walls = {
-            "north wall": (0.0, 0.5 * (h + t), w + 2 * t, t),
-            "south wall": (0.0, -0.5 * (h + t), w + 2 * t, t),
-            "east wall": (0.5 * (w + t), 0.0, t, h),
-            "west wall": (-0.5 * (w + t), 0.0, t, h),
-        }
-        for label, (x, y, sx, sy) in walls.items():
-            corners = _box_corners(SE2.from_xytheta(x, y, 0.0), sx, sy)
-            self._add_static(pymunk.Poly(self.space.static_body, corners), label, 0.5)
-
-    def _build_obstacles(self) -> None:
-        for i, ob in enumerate(self.config.obstacles):
-            label = f"obstacle {i} ({'movable ' if ob.movable else ''}{ob.shape})"
-            pose = SE2.from_xytheta(ob.x, ob.y, ob.theta)
-            if not ob.movable:
-                if ob.shape == "box":
-                    shape: pymunk.Shape = pymunk.Poly(self.space.static_body,
-                                                      _box_corners(pose, *ob.size))
-                else:
-                    shape = pymunk.Circle(self.space.static_body, ob.radius, (ob.x, ob.y))
-                self._add_static(shape, label, ob.friction)
-                continue
-            if ob.shape == "box":
-                moment = pymunk.moment_for_box(ob.mass, ob.size)
-            else:
-                moment = pymunk.moment_for_circle(ob.mass, 0.0, ob.radius)
-            body = pymunk.Body(ob.mass, moment)
-            body.velocity_func = _floor_friction(ob.ground_friction)
-            if ob.shape == "box":
-                shape = pymunk.Poly.create_box(body, ob.size)
-            else:
-                shape = pymunk.Circle(body, ob.radius)
-            shape.friction = ob.friction
-            shape.elasticity = 0.0
-            shape.collision_type = MOVABLE_TYPE
-            self._labels[shape] = label
-            self.space.add(body, shape)
-            self._movable.append((body, ob))
-
-    def _build_robot(self) -> tuple[pymunk.Body, pymunk.Shape]:
-        rc = self.config.robot
-        body = pymunk.Body(rc.mass, pymunk.moment_for_box(rc.mass, (rc.length, rc.width)))
-        body.velocity_func = self._drive
-        shape = pymunk.Poly.create_box(body, (rc.length, rc.width))
-        shape.friction = rc.friction
-        shape.elasticity = 0.0
-        shape.collision_type = ROBOT_TYPE
-        self.space.add(body, shape)
-        return body, shape
 
     # -- state ----------------------------------------------------------------------------
     @property
@@ -190,59 +108,40 @@ class World:
         """The landmarks as seen from the camera now."""
         return self.mount.observe(self._pose, self.landmarks)
 
+    def _new_scene(self) -> Scene:
+        return Scene(self.config, self._drive, self._contact.on_post_solve)
+
+    @property
+    def space(self) -> pymunk.Space:
+        """The pymunk space of the current episode (``reset`` builds a new one)."""
+        return self._scene.space
+
     def obstacle_poses(self) -> SE2:
         """Poses ``(k,)`` of the movable obstacles, in config order."""
-        if not self._movable:
-            return SE2.identity(shape=(0,))
-        xyt = np.array([(b.position.x, b.position.y, b.angle) for b, _ in self._movable])
-        return SE2.from_xytheta(xyt[:, 0], xyt[:, 1], xyt[:, 2])
+        return self._scene.obstacle_poses()
 
     def reset(self, T_world_robot: SE2 | None = None) -> SE2:
-        """Put the robot at ``T_world_robot`` (default: the origin), the movable obstacles at
-        their configured poses, time at 0. ``ValueError`` if the robot would overlap
-        something (the world is then left as it was)."""
+        """Start an episode: a fresh physics scene, the robot at ``T_world_robot`` (default:
+        the origin), the movable obstacles at their configured poses, time at 0.
+        ``ValueError`` if the robot would overlap something (the world is then left as it
+        was)."""
         T = SE2.identity() if T_world_robot is None else T_world_robot
         if not isinstance(T, SE2) or T.shape != ():
             raise ValueError("T_world_robot must be a single SE2 pose")
-        bodies = [self._robot] + [body for body, _ in self._movable]
-        saved = [(b.position, b.angle, b.velocity, b.angular_velocity) for b in bodies]
-        self._place(self._robot, T.x, T.y, T.theta)
-        for body, ob in self._movable:
-            self._place(body, ob.x, ob.y, ob.theta)
-        overlap = self._deepest_overlap()
+        scene = self._new_scene()
+        scene.place(scene.robot, T.x, T.y, T.theta)
+        overlap = scene.deepest_overlap()
         if overlap is not None:
-            for body, (p, a, v, w) in zip(bodies, saved, strict=True):
-                self._place(body, p.x, p.y, a)
-                body.velocity, body.angular_velocity = v, w
             label, depth = overlap
-            raise ValueError(
-                f"T_world_robot = {T} overlaps the {label} by {depth:.3g} m"
-            )
+            raise ValueError(f"T_world_robot = {T} overlaps the {label} by {depth:.3g} m")
+        self._scene = scene
         self._pose = T
         self.step_count = 0
         self.time = 0.0
-        if self.observer is not None:
-            self.observer.on_reset(self)
+        self.last_command = None
+        if self.recorder is not None:
+            self.recorder.on_reset(self)
         return T
-
-    def _place(self, body: pymunk.Body, x: float, y: float, angle: float) -> None:
-        body.position = (x, y)
-        body.angle = angle
-        body.velocity = (0.0, 0.0)
-        body.angular_velocity = 0.0
-        self.space.reindex_shapes_for_body(body)
-
-    def _deepest_overlap(self) -> tuple[str, float] | None:
-        worst: tuple[str, float] | None = None
-        centre = self._robot.position
-        for info in self.space.shape_query(self._robot_shape):
-            depth = -min((p.distance for p in info.contact_point_set.points), default=0.0)
-            # pymunk reports depth 0 for a degenerate overlap (centres coincide): measure how
-            # deep the robot origin lies inside the other shape as well.
-            depth = max(depth, -info.shape.point_query(centre).distance)
-            if depth > self.config.collision_slop and (worst is None or depth > worst[1]):
-                worst = (self._labels.get(info.shape, "shape"), depth)
-        return worst
 
     # -- stepping -------------------------------------------------------------------------
     def check_delta(self, delta: SE2) -> None:
@@ -270,22 +169,25 @@ class World:
         frame = Frame.parse(frame)
         target = Target.parse(target)
         T_start = self._pose
+        self.last_command = Command(delta, frame, target)
         commanded = target_pose(T_start, delta, frame, target, self.T_robot_camera)
         goals = self._substep_goals(T_start, delta, frame, target, commanded)
         n = len(goals)
         h = self.config.dt / (n + 1)
         self._contact.clear()
-        self._robot.activate()
+        robot = self._scene.robot
+        robot.activate()
+        space = self._scene.space
         for k in range(n + 1):
             self._goal = goals[min(k, n - 1)]
-            self.space.step(h)
+            space.step(h)
         if self._contact.touched:
-            pos = self._robot.position
-            self._pose = SE2.from_xytheta(pos.x, pos.y, self._robot.angle)
+            pos = robot.position
+            self._pose = SE2.from_xytheta(pos.x, pos.y, robot.angle)
         else:
-            angle = self._robot.angle
-            self._place(self._robot, commanded.x, commanded.y,
-                        angle + _wrap(commanded.theta - angle))
+            angle = robot.angle
+            self._scene.place(robot, commanded.x, commanded.y,
+                              angle + _wrap(commanded.theta - angle))
             self._pose = commanded
         self.step_count += 1
         self.time = self.step_count * self.config.dt
@@ -300,8 +202,8 @@ class World:
             step=self.step_count,
             time=self.time,
         )
-        if self.observer is not None:
-            self.observer.on_step(self, result)
+        if self.recorder is not None:
+            self.recorder.on_step(self, result)
         return result
 
     def _substep_goals(self, T_start: SE2, delta: SE2, frame: Frame, target: Target,
@@ -325,7 +227,7 @@ class World:
         h = cfg.dt / (n + 1)
         self._speed_cap = (2.0 * float(np.max(chord)) / h + 1e-9,
                            2.0 * float(np.max(np.abs(steps[:, 2]))) / h + 1e-9)
-        angles = self._robot.angle + np.cumsum(steps[:, 2])
+        angles = self._scene.robot.angle + np.cumsum(steps[:, 2])
         return list(zip(xyt[:, 0].tolist(), xyt[:, 1].tolist(), angles.tolist(), strict=True))
 
     def _drive(self, body: pymunk.Body, gravity: Any, damping: float, dt: float) -> None:
@@ -363,28 +265,6 @@ class _ContactLog:
             n = arbiter.normal
             sign = 1.0 if arbiter.shapes[0].collision_type == ROBOT_TYPE else -1.0
             self.normal = np.array([sign * n.x, sign * n.y])
-
-
-def _floor_friction(mu: float):  # type: ignore[no-untyped-def]
-    """A velocity function braking a body by Coulomb friction μ·g against the floor."""
-
-    def update(body: pymunk.Body, gravity: Any, damping: float, dt: float) -> None:
-        pymunk.Body.update_velocity(body, gravity, damping, dt)
-        dv = mu * GRAVITY * dt
-        v = body.velocity
-        speed = v.length
-        body.velocity = v * (1.0 - dv / speed) if speed > dv else (0.0, 0.0)
-        w = body.angular_velocity
-        dw = dv / max(math.sqrt(body.moment / body.mass), 1e-6)
-        body.angular_velocity = math.copysign(abs(w) - dw, w) if abs(w) > dw else 0.0
-
-    return update
-
-
-def _box_corners(pose: SE2, size_x: float, size_y: float) -> list[tuple[float, float]]:
-    hx, hy = 0.5 * size_x, 0.5 * size_y
-    corners = pose @ np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-    return [tuple(c) for c in corners.tolist()]
 
 
 def _wrap(angle: float) -> float:

@@ -1,0 +1,401 @@
+"""Recording se2sim runs to rerun ``.rrd`` files (the only module that writes with rerun).
+
+A ``Recorder`` watches a ``World`` (``World(config, recorder=rec)``) and buffers every step;
+it sends the buffer to the file in columns (``send_columns``) every ``flush_every`` steps
+and on close, so that recording costs less than simulating. A run that raises still closes
+the file through the context manager; a killed process leaves what was flushed.
+
+Entity paths (everything drawn lives under ``/world``, which carries a static
+``scale = (1, -1, 1)`` so that the 2D view, which draws +y down, shows y up)::
+
+    /world/arena                 static   wall outlines
+    /world/obstacles/static      static   fixed obstacle outlines
+    /world/obstacles/movable/<i> per step Transform3D of movable obstacle i; /shape static
+    /world/landmarks             static positions; colours per step (seen by the camera or not)
+    /world/robot                 per step Transform3D = T_world_robot
+    /world/robot/footprint       static   robot outline
+    /world/robot/axes            static   x (red) and y (green) axes
+    /world/robot/camera          static   Transform3D = T_robot_camera; /axes, /fov children
+    /world/trajectory            per step one segment (previous → current position); the
+                                 saved layout shows all segments up to the time cursor
+    /world/goal                  Transform3D and axes of the goal pose, when one is set
+    /plots/pose/{x,y,theta}      per step Scalars [m, m, rad]
+    /plots/command/{x,y,theta}   per command Scalars: the commanded delta
+    /plots/contact               per command 1 when the robot touched something
+    /plots/reward, /plots/<name> scalars logged with ``log_scalar`` (envs)
+    /exact/pose                  per step AnyValues cos, sin, x, y, time, episode (float64)
+    /exact/command               per command AnyValues cos, sin, x, y, frame, target
+
+Timelines: ``step`` (sequence, counts rows over the whole recording, episodes included) and
+``sim_time`` (duration; simulated seconds summed over episodes). The float64 values under
+``/exact`` read back bit for bit (``se2sim.replay``).
+"""
+
+from __future__ import annotations
+
+import atexit
+import datetime as dt
+import math
+import re
+import shlex
+import sys
+import uuid
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from se2sim import __version__
+from se2sim.lie import SE2
+
+if TYPE_CHECKING:
+    from se2sim.world import StepResult, World
+
+APPLICATION_ID = "se2sim"
+PROPERTIES = "se2sim"  # recording-property entity holding scenario, config, version, argv
+RED, GREEN, BLUE = (220, 40, 40), (40, 170, 60), (60, 110, 230)
+GREY, DARK, GOLD = (150, 150, 150), (60, 60, 60), (240, 180, 20)
+AXIS_LENGTH = 0.15  # [m] length of the drawn frame axes
+
+
+def default_path(name: str, log_dir: str | Path = "logs") -> Path:
+    """``<log_dir>/<name>-<YYYYmmdd-HHMMSS>.rrd`` with a unique suffix if that exists."""
+    safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "run"
+    stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    path = Path(log_dir) / f"{safe}-{stamp}.rrd"
+    k = 1
+    while path.exists():
+        k += 1
+        path = Path(log_dir) / f"{safe}-{stamp}-{k}.rrd"
+    return path
+
+
+class Recorder:
+    """Writes a world's run to an ``.rrd`` file, buffered and sent in columns.
+
+    ``name``: scenario name (file name and recording property); ``path``: output file
+    (default ``default_path(name, log_dir)``); ``flush_every``: steps buffered before they
+    are sent; ``properties``: extra string properties to store.
+    """
+
+    def __init__(self, name: str = "run", path: str | Path | None = None, *,
+                 log_dir: str | Path = "logs", flush_every: int = 200,
+                 properties: dict[str, str] | None = None) -> None:
+        if flush_every < 1:
+            raise ValueError(f"flush_every must be ≥ 1, got {flush_every}")
+        self.name = name
+        self.path = Path(path) if path is not None else default_path(name, log_dir)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.flush_every = flush_every
+        self._extra_properties = dict(properties or {})
+        recording_id = f"{re.sub(r'[^A-Za-z0-9_-]+', '_', name)}-{uuid.uuid4().hex[:12]}"
+        self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+        self._blueprint_sent = False
+        self._scene_logged = False
+        self._closed = False
+        self._row = -1  # index on the `step` timeline of the last row
+        self._episode = -1
+        self._time_offset = 0.0  # [s] sim_time of the current episode's start
+        self._last_time = 0.0  # [s] episode time of the last row
+        self._last_sim_ns = 0
+        self._last_xy: tuple[float, float] | None = None
+        self._world: World | None = None
+        self._pending_reset: tuple[SE2, SE2, np.ndarray] | None = None
+        self._clear_buffers()
+        atexit.register(self.close)
+
+    # -- context manager --------------------------------------------------------------------
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- world observer -------------------------------------------------------------------
+    def on_reset(self, world: World) -> None:
+        """A new episode: log the scene once, then the start pose as a row."""
+        if self._world is None:
+            self._open(world)
+        elif world is not self._world:
+            raise ValueError("a Recorder records one world; make a new Recorder for another")
+        # The start row waits for the episode's first step: a reset that is followed by
+        # another reset (World's constructor resets, then the user does) leaves no episode.
+        self._pending_reset = (world.pose, world.obstacle_poses(), self._visible(world))
+
+    def _start_episode(self) -> None:
+        assert self._pending_reset is not None
+        pose, obstacles, visible = self._pending_reset
+        self._pending_reset = None
+        if self._row >= 0:
+            self._time_offset += self._last_time
+        self._episode += 1
+        self._last_xy = None
+        self._add_row(pose, 0.0, obstacles, visible)
+
+    @staticmethod
+    def _visible(world: World) -> np.ndarray:
+        return world.observe().visible
+
+    def on_step(self, world: World, result: StepResult) -> None:
+        """One control step: buffer its pose, command, contact and drawing."""
+        if self._pending_reset is not None:
+            self._start_episode()
+        cmd = world.last_command
+        assert cmd is not None
+        self._add_row(result.pose, result.time, result.obstacle_poses, self._visible(world))
+        b = self._cmd
+        b["row"].append(self._row)
+        b["sim_ns"].append(self._last_sim_ns)
+        c, s, x, y = cmd.delta.params.tolist()
+        b["cos"].append(c)
+        b["sin"].append(s)
+        b["x"].append(x)
+        b["y"].append(y)
+        b["theta"].append(cmd.delta.theta)
+        b["frame"].append(cmd.frame.value)
+        b["target"].append(cmd.target.value)
+        b["contact"].append(1.0 if result.contact else 0.0)
+        if len(self._rows["row"]) >= self.flush_every:
+            self.flush()
+
+    # -- extras -----------------------------------------------------------------------------
+    def log_goal(self, T_world_goal: SE2) -> None:
+        """Draw a goal pose from the current step on."""
+        self._require_open()
+        self.flush()
+        self.stream.set_time("step", sequence=max(self._row, 0))
+        self.stream.set_time("sim_time", duration=self._last_sim_ns * 1e-9)
+        self.stream.log("world/goal", _transform(T_world_goal))
+        self.stream.log("world/goal/axes", _axes(AXIS_LENGTH * 1.3, radius=0.012,
+                                                  colors=[GOLD, GOLD]), static=True)
+
+    def log_scalar(self, name: str, value: float) -> None:
+        """A scalar time series ``/plots/<name>`` (e.g. ``reward``) at the current step."""
+        self._require_open()
+        if not re.fullmatch(r"[A-Za-z0-9_]+", name):
+            raise ValueError(f"name must be letters, digits or _, got {name!r}")
+        rows, sim_ns, values = self._scalars.setdefault(name, ([], [], []))
+        rows.append(self._row)
+        sim_ns.append(self._last_sim_ns)
+        values.append(float(value))
+
+    # -- writing ----------------------------------------------------------------------------
+    def _open(self, world: World) -> None:
+        self._world = world
+        self.stream.save(self.path, default_blueprint=self._blueprint(world))
+        props = {
+            "scenario": self.name,
+            "config_toml": world.config.to_toml(),
+            "se2sim_version": __version__,
+            "command_line": shlex.join(sys.argv),
+            **self._extra_properties,
+        }
+        self.stream.send_property(PROPERTIES, rr.AnyValues(**props))
+        self._log_scene(world)
+
+    def _blueprint(self, world: World) -> rrb.Blueprint:
+        w, h = world.config.arena
+        t = world.config.wall_thickness if world.config.walls else 0.0
+        trail = rrb.VisibleTimeRanges(
+            timeline="step",
+            start=rrb.TimeRangeBoundary.infinite(),
+            end=rrb.TimeRangeBoundary.cursor_relative(),
+        )
+        return rrb.Blueprint(
+            rrb.Horizontal(
+                rrb.Spatial2DView(
+                    name="map (y up)",
+                    origin="/",
+                    contents=["/world/**"],
+                    overrides={"world/trajectory": trail},
+                    visual_bounds=rrb.VisualBounds2D(
+                        x_range=[-0.5 * w - t - 0.1, 0.5 * w + t + 0.1],
+                        y_range=[-0.5 * h - t - 0.1, 0.5 * h + t + 0.1],
+                    ),
+                ),
+                rrb.Vertical(
+                    rrb.TimeSeriesView(name="pose x, y [m], θ [rad]", origin="/plots/pose"),
+                    rrb.TimeSeriesView(name="command Δ", origin="/plots/command"),
+                    rrb.TimeSeriesView(name="contact, reward", origin="/plots",
+                                       contents=["/plots/contact", "/plots/reward"]),
+                ),
+                column_shares=[3, 2],
+            ),
+            collapse_panels=True,
+        )
+
+    def _log_scene(self, world: World) -> None:
+        log = self.stream.log
+        cfg = world.config
+        log("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
+        if cfg.walls:
+            w, h = cfg.arena
+            t = cfg.wall_thickness
+            inner = _box_outline(SE2.identity(), w, h)
+            outer = _box_outline(SE2.identity(), w + 2 * t, h + 2 * t)
+            log("world/arena", rr.LineStrips2D([inner, outer], colors=DARK, radii=0.01),
+                static=True)
+        fixed = [_obstacle_outline(o, SE2.from_xytheta(o.x, o.y, o.theta))
+                 for o in cfg.obstacles if not o.movable]
+        if fixed:
+            log("world/obstacles/static", rr.LineStrips2D(fixed, colors=DARK, radii=0.008),
+                static=True)
+        for i, o in enumerate(o for o in cfg.obstacles if o.movable):
+            log(f"world/obstacles/movable/{i}/shape",
+                rr.LineStrips2D([_obstacle_outline(o, SE2.identity())], colors=BLUE,
+                                radii=0.008), static=True)
+        if len(world.landmarks):
+            log("world/landmarks", rr.Points2D(world.landmarks, radii=0.04, colors=GREY),
+                static=True)
+        rc = cfg.robot
+        log("world/robot/footprint",
+            rr.LineStrips2D([_box_outline(SE2.identity(), rc.length, rc.width)], colors=DARK,
+                            radii=0.008), static=True)
+        log("world/robot/axes", _axes(AXIS_LENGTH, radius=0.01), static=True)
+        log("world/robot/camera", _transform(world.T_robot_camera), static=True)
+        log("world/robot/camera/axes", _axes(0.7 * AXIS_LENGTH, radius=0.007), static=True)
+        log("world/robot/camera/fov", rr.LineStrips2D([_fov_wedge(world.mount.fov, 0.5)],
+                                                      colors=BLUE, radii=0.005), static=True)
+
+    def _clear_buffers(self) -> None:
+        self._rows: dict[str, list[Any]] = {k: [] for k in (
+            "row", "sim_ns", "cos", "sin", "x", "y", "theta", "time", "episode", "seg",
+            "visible", "obstacles")}
+        self._cmd: dict[str, list[Any]] = {k: [] for k in (
+            "row", "sim_ns", "cos", "sin", "x", "y", "theta", "frame", "target", "contact")}
+        self._scalars: dict[str, tuple[list[int], list[int], list[float]]] = {}
+
+    def _add_row(self, pose: SE2, time: float, obstacles: SE2, visible: np.ndarray) -> None:
+        c, s, x, y = pose.params.tolist()
+        sim_ns = round((self._time_offset + time) * 1e9)
+        values = {
+            "row": self._row + 1, "sim_ns": sim_ns, "cos": c, "sin": s, "x": x, "y": y,
+            "theta": pose.theta, "time": time, "episode": self._episode,
+            "seg": (self._last_xy or (x, y), (x, y)),
+            "visible": visible,
+            "obstacles": obstacles.as_xytheta().reshape(-1, 3),
+        }
+        for key, value in values.items():  # appended together: the buffers stay aligned
+            self._rows[key].append(value)
+        self._row += 1
+        self._last_sim_ns = sim_ns
+        self._last_xy = (x, y)
+        self._last_time = time
+
+    def flush(self) -> None:
+        """Send the buffered steps to the file now."""
+        if self._world is None or not self._rows["row"]:
+            return
+        self._send_rows()
+        self._send_commands()
+        self._send_scalars()
+        self._clear_buffers()
+        self.stream.flush()
+
+    @staticmethod
+    def _indexes(rows: list[int], sim_ns: list[int]) -> list[rr.TimeColumn]:
+        return [rr.TimeColumn("step", sequence=np.asarray(rows, dtype=np.int64)),
+                rr.TimeColumn("sim_time", duration=np.asarray(sim_ns, dtype="timedelta64[ns]"))]
+
+    def _send_rows(self) -> None:
+        r = self._rows
+        send = self.stream.send_columns
+        idx = self._indexes(r["row"], r["sim_ns"])
+        f64 = {k: np.asarray(r[k], dtype=np.float64) for k in ("cos", "sin", "x", "y", "theta",
+                                                               "time")}
+        send("exact/pose", idx, rr.AnyValues.columns(
+            cos=f64["cos"], sin=f64["sin"], x=f64["x"], y=f64["y"], time=f64["time"],
+            episode=np.asarray(r["episode"], dtype=np.int64)))
+        for k in ("x", "y", "theta"):
+            send(f"plots/pose/{k}", idx, rr.Scalars.columns(scalars=f64[k]))
+        send("world/robot", idx, _transform_columns(f64["x"], f64["y"], f64["theta"]))
+        seg = np.asarray(r["seg"], dtype=np.float64)  # (n, 2 points, 2)
+        send("world/trajectory", idx, rr.LineStrips2D.columns(
+            strips=list(seg), colors=[GOLD] * len(seg), radii=[0.01] * len(seg)))
+        vis = np.asarray(r["visible"], dtype=bool)
+        if vis.size:
+            colors = np.where(vis.reshape(-1, 1), np.array(GREEN), np.array(GREY))
+            send("world/landmarks", idx, rr.Points2D.columns(
+                colors=colors.astype(np.uint8)).partition([vis.shape[1]] * len(vis)))
+        obs = np.asarray(r["obstacles"], dtype=np.float64)  # (n, k, 3)
+        for i in range(obs.shape[1]):
+            send(f"world/obstacles/movable/{i}", idx,
+                 _transform_columns(obs[:, i, 0], obs[:, i, 1], obs[:, i, 2]))
+
+    def _send_commands(self) -> None:
+        b = self._cmd
+        if not b["row"]:
+            return
+        send = self.stream.send_columns
+        idx = self._indexes(b["row"], b["sim_ns"])
+        f64 = {k: np.asarray(b[k], dtype=np.float64) for k in ("cos", "sin", "x", "y", "theta")}
+        send("exact/command", idx, rr.AnyValues.columns(
+            cos=f64["cos"], sin=f64["sin"], x=f64["x"], y=f64["y"],
+            frame=np.asarray(b["frame"]), target=np.asarray(b["target"])))
+        for k in ("x", "y", "theta"):
+            send(f"plots/command/{k}", idx, rr.Scalars.columns(scalars=f64[k]))
+        send("plots/contact", idx, rr.Scalars.columns(scalars=np.asarray(b["contact"])))
+
+    def _send_scalars(self) -> None:
+        for name, (rows, sim_ns, values) in self._scalars.items():
+            self.stream.send_columns(
+                f"plots/{name}", self._indexes(rows, sim_ns),
+                rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64)))
+
+    def _require_open(self) -> None:
+        if self._world is None:
+            raise RuntimeError("the recorder has no world yet: pass it as World(recorder=...)")
+
+    def close(self) -> None:
+        """Flush what is buffered and finish the file (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        atexit.unregister(self.close)
+        if self._pending_reset is not None:
+            self._start_episode()
+        if self._world is not None:
+            self.flush()
+        self.stream.disconnect()
+
+
+# -- drawing helpers ----------------------------------------------------------------------
+def _transform(T: SE2) -> rr.Transform3D:
+    return rr.Transform3D(translation=[T.x, T.y, 0.0],
+                          quaternion=[0.0, 0.0, math.sin(0.5 * T.theta), math.cos(0.5 * T.theta)])
+
+
+def _transform_columns(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> Any:
+    n = len(x)
+    translation = np.stack([x, y, np.zeros(n)], axis=1)
+    quaternion = np.stack([np.zeros(n), np.zeros(n), np.sin(0.5 * theta), np.cos(0.5 * theta)],
+                          axis=1)
+    return rr.Transform3D.columns(translation=translation, quaternion=quaternion)
+
+
+def _axes(length: float, radius: float, colors: Any = (RED, GREEN)) -> rr.Arrows2D:
+    return rr.Arrows2D(vectors=[[length, 0.0], [0.0, length]], colors=list(colors), radii=radius)
+
+
+def _box_outline(pose: SE2, size_x: float, size_y: float) -> np.ndarray:
+    hx, hy = 0.5 * size_x, 0.5 * size_y
+    return pose @ np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]])
+
+
+def _circle_outline(pose: SE2, radius: float, n: int = 48) -> np.ndarray:
+    a = np.linspace(0.0, 2 * math.pi, n + 1)
+    return pose @ np.stack([radius * np.cos(a), radius * np.sin(a)], axis=1)
+
+
+def _obstacle_outline(ob: Any, pose: SE2) -> np.ndarray:
+    if ob.shape == "box":
+        return _box_outline(pose, *ob.size)
+    return _circle_outline(pose, ob.radius)
+
+
+def _fov_wedge(fov: float, length: float, n: int = 24) -> np.ndarray:
+    a = np.linspace(-0.5 * fov, 0.5 * fov, n)
+    arc = np.stack([length * np.cos(a), length * np.sin(a)], axis=1)
+    return np.concatenate([[[0.0, 0.0]], arc, [[0.0, 0.0]]])

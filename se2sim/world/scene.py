@@ -1,0 +1,161 @@
+"""The pymunk scene of a world: space, walls, obstacles and the robot body, built from a
+``WorldConfig`` in one place. A reset builds a fresh scene, so that an episode's physics
+depends only on the config, the start pose and the commands — never on earlier episodes
+(pymunk caches contacts and warm-starts its solver from them)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import pymunk
+
+from se2sim.lie import SE2
+from se2sim.world.config import Obstacle, WorldConfig
+
+ROBOT_TYPE = 1
+STATIC_TYPE = 2
+MOVABLE_TYPE = 3
+GRAVITY = 9.81  # [m/s²], only for the obstacles' Coulomb friction against the floor
+
+VelocityFunc = Callable[[pymunk.Body, Any, float, float], None]
+PostSolve = Callable[[pymunk.Arbiter, pymunk.Space, Any], None]
+
+
+class Scene:
+    """A pymunk ``Space`` holding the arena walls, the obstacles and the robot.
+
+    ``drive`` becomes the robot body's ``velocity_func``; ``on_robot_contact`` is called
+    after the solver for every contact of the robot.
+    """
+
+    def __init__(self, config: WorldConfig, drive: VelocityFunc,
+                 on_robot_contact: PostSolve) -> None:
+        self.config = config
+        self.space = self._make_space()
+        self.labels: dict[pymunk.Shape, str] = {}
+        self.movable: list[tuple[pymunk.Body, Obstacle]] = []
+        self._build_walls()
+        self._build_obstacles()
+        self.robot, self.robot_shape = self._build_robot(drive)
+        self.space.on_collision(ROBOT_TYPE, None, post_solve=on_robot_contact)
+
+    def _make_space(self) -> pymunk.Space:
+        space = pymunk.Space()
+        space.gravity = (0.0, 0.0)
+        space.iterations = self.config.solver_iterations
+        space.collision_slop = self.config.collision_slop
+        # Push overlaps out fully within one substep (pymunk's game-tuned default fixes 10%
+        # per 1/60 s), so that the idle substep ends each control step out of the wall.
+        space.collision_bias = 0.0
+        return space
+
+    def _add_static(self, shape: pymunk.Shape, label: str, friction: float) -> None:
+        shape.friction = friction
+        shape.elasticity = 0.0
+        shape.collision_type = STATIC_TYPE
+        self.labels[shape] = label
+        self.space.add(shape)
+
+    def _build_walls(self) -> None:
+        if not self.config.walls:
+            return
+        w, h = self.config.arena
+        t = self.config.wall_thickness
+        walls = {
+            "north wall": (0.0, 0.5 * (h + t), w + 2 * t, t),
+            "south wall": (0.0, -0.5 * (h + t), w + 2 * t, t),
+            "east wall": (0.5 * (w + t), 0.0, t, h),
+            "west wall": (-0.5 * (w + t), 0.0, t, h),
+        }
+        for label, (x, y, sx, sy) in walls.items():
+            corners = _box_corners(SE2.from_xytheta(x, y, 0.0), sx, sy)
+            self._add_static(pymunk.Poly(self.space.static_body, corners), label, 0.5)
+
+    def _build_obstacles(self) -> None:
+        for i, ob in enumerate(self.config.obstacles):
+            label = f"obstacle {i} ({'movable ' if ob.movable else ''}{ob.shape})"
+            pose = SE2.from_xytheta(ob.x, ob.y, ob.theta)
+            if not ob.movable:
+                if ob.shape == "box":
+                    shape: pymunk.Shape = pymunk.Poly(self.space.static_body,
+                                                      _box_corners(pose, *ob.size))
+                else:
+                    shape = pymunk.Circle(self.space.static_body, ob.radius, (ob.x, ob.y))
+                self._add_static(shape, label, ob.friction)
+                continue
+            if ob.shape == "box":
+                moment = pymunk.moment_for_box(ob.mass, ob.size)
+            else:
+                moment = pymunk.moment_for_circle(ob.mass, 0.0, ob.radius)
+            body = pymunk.Body(ob.mass, moment)
+            body.position = (ob.x, ob.y)
+            body.angle = ob.theta
+            if ob.shape == "box":
+                shape = pymunk.Poly.create_box(body, ob.size)
+            else:
+                shape = pymunk.Circle(body, ob.radius)
+            shape.friction = ob.friction
+            shape.elasticity = 0.0
+            shape.collision_type = MOVABLE_TYPE
+            self.labels[shape] = label
+            self.space.add(body, shape, *self._floor_friction(body, ob.ground_friction))
+            self.movable.append((body, ob))
+
+    def _floor_friction(self, body: pymunk.Body, mu: float) -> list[pymunk.Constraint]:
+        """Coulomb friction μ·m·g against the floor of a top-down world, as two velocity
+        constraints to the static body whose force is capped (solved by pymunk, in C)."""
+        force = mu * body.mass * GRAVITY
+        slide = pymunk.PivotJoint(self.space.static_body, body, (0.0, 0.0), (0.0, 0.0))
+        spin = pymunk.GearJoint(self.space.static_body, body, 0.0, 1.0)
+        slide.max_force = force
+        spin.max_force = force * math.sqrt(body.moment / body.mass)
+        for joint in (slide, spin):
+            joint.max_bias = 0.0  # brake motion only; never pull the body back
+        return [slide, spin]
+
+    def _build_robot(self, drive: VelocityFunc) -> tuple[pymunk.Body, pymunk.Shape]:
+        rc = self.config.robot
+        body = pymunk.Body(rc.mass, pymunk.moment_for_box(rc.mass, (rc.length, rc.width)))
+        body.velocity_func = drive
+        shape = pymunk.Poly.create_box(body, (rc.length, rc.width))
+        shape.friction = rc.friction
+        shape.elasticity = 0.0
+        shape.collision_type = ROBOT_TYPE
+        self.space.add(body, shape)
+        return body, shape
+
+    # -- state ----------------------------------------------------------------------------
+    def obstacle_poses(self) -> SE2:
+        """Poses ``(k,)`` of the movable obstacles, in config order."""
+        if not self.movable:
+            return SE2.identity(shape=(0,))
+        xyt = np.array([(b.position.x, b.position.y, b.angle) for b, _ in self.movable])
+        return SE2.from_xytheta(xyt[:, 0], xyt[:, 1], xyt[:, 2])
+
+    def place(self, body: pymunk.Body, x: float, y: float, angle: float) -> None:
+        body.position = (x, y)
+        body.angle = angle
+        body.velocity = (0.0, 0.0)
+        body.angular_velocity = 0.0
+        self.space.reindex_shapes_for_body(body)
+
+    def deepest_overlap(self) -> tuple[str, float] | None:
+        worst: tuple[str, float] | None = None
+        centre = self.robot.position
+        for info in self.space.shape_query(self.robot_shape):
+            depth = -min((p.distance for p in info.contact_point_set.points), default=0.0)
+            # pymunk reports depth 0 for a degenerate overlap (centres coincide): measure how
+            # deep the robot origin lies inside the other shape as well.
+            depth = max(depth, -info.shape.point_query(centre).distance)
+            if depth > self.config.collision_slop and (worst is None or depth > worst[1]):
+                worst = (self.labels.get(info.shape, "shape"), depth)
+        return worst
+
+
+def _box_corners(pose: SE2, size_x: float, size_y: float) -> list[tuple[float, float]]:
+    hx, hy = 0.5 * size_x, 0.5 * size_y
+    corners = pose @ np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+    return [tuple(c) for c in corners.tolist()]
