@@ -56,7 +56,7 @@ if TYPE_CHECKING:
 APPLICATION_ID = "se2sim"
 PROPERTIES = "se2sim"  # recording-property entity holding scenario, config, version, argv
 RED, GREEN, BLUE = (220, 40, 40), (40, 170, 60), (60, 110, 230)
-GREY, DARK, GOLD = (150, 150, 150), (60, 60, 60), (240, 180, 20)
+GREY, LIGHT, WHITE, GOLD = (130, 130, 130), (170, 170, 170), (235, 235, 235), (240, 180, 20)
 AXIS_LENGTH = 0.15  # [m] length of the drawn frame axes
 
 
@@ -223,6 +223,7 @@ class Recorder:
                 ),
                 column_shares=[3, 2],
             ),
+            rrb.TimePanel(timeline="step", play_state="playing", state="collapsed"),
             collapse_panels=True,
         )
 
@@ -235,12 +236,12 @@ class Recorder:
             t = cfg.wall_thickness
             inner = _box_outline(SE2.identity(), w, h)
             outer = _box_outline(SE2.identity(), w + 2 * t, h + 2 * t)
-            log("world/arena", rr.LineStrips2D([inner, outer], colors=DARK, radii=0.01),
+            log("world/arena", rr.LineStrips2D([inner, outer], colors=LIGHT, radii=0.01),
                 static=True)
         fixed = [_obstacle_outline(o, SE2.from_xytheta(o.x, o.y, o.theta))
                  for o in cfg.obstacles if not o.movable]
         if fixed:
-            log("world/obstacles/static", rr.LineStrips2D(fixed, colors=DARK, radii=0.008),
+            log("world/obstacles/static", rr.LineStrips2D(fixed, colors=LIGHT, radii=0.008),
                 static=True)
         for i, o in enumerate(o for o in cfg.obstacles if o.movable):
             log(f"world/obstacles/movable/{i}/shape",
@@ -251,8 +252,8 @@ class Recorder:
                 static=True)
         rc = cfg.robot
         log("world/robot/footprint",
-            rr.LineStrips2D([_box_outline(SE2.identity(), rc.length, rc.width)], colors=DARK,
-                            radii=0.008), static=True)
+            rr.LineStrips2D([_box_outline(SE2.identity(), rc.length, rc.width)], colors=WHITE,
+                            radii=0.01), static=True)
         log("world/robot/axes", _axes(AXIS_LENGTH, radius=0.01), static=True)
         log("world/robot/camera", _transform(world.T_robot_camera), static=True)
         log("world/robot/camera/axes", _axes(0.7 * AXIS_LENGTH, radius=0.007), static=True)

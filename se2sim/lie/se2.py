@@ -71,7 +71,12 @@ class SE2:
         theta = c.float_or_array("theta", theta)
         if isinstance(x, float) and isinstance(y, float) and isinstance(theta, float):
             return cls._make(c.unit_from_angle(theta), complex(x, y))
-        x, y, theta = np.broadcast_arrays(x, y, theta)
+        try:
+            x, y, theta = np.broadcast_arrays(x, y, theta)
+        except ValueError:
+            shapes = ", ".join(f"{n} {np.shape(v)}" for n, v in (("x", x), ("y", y),
+                                                                  ("theta", theta)))
+            raise ValueError(f"x, y and theta do not broadcast together: {shapes}") from None
         return cls._make(c.unit_from_angle(theta), x + 1j * y)
 
     @classmethod
@@ -123,7 +128,8 @@ class SE2:
     @classmethod
     def exp(cls, xi: Any) -> SE2:
         """Exponential map of tangent vectors ``xi = (vx, vy, ω)`` ``(..., 3)`` [m, m, rad]."""
-        arr = xi if type(xi) is np.ndarray and xi.dtype == np.float64 else np.asarray(xi, float)
+        arr = xi if type(xi) is np.ndarray and xi.dtype == np.float64 else \
+            c.as_float_array("xi", xi)
         if arr.shape == (3,):
             vx, vy, w = arr.tolist()
             if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(w)):

@@ -1,0 +1,155 @@
+"""The ``se2sim`` command: demo, list, run NAME, replay FILE, bench.
+
+Errors a user can cause (an unknown scenario, a missing or broken file) end with a one-line
+message on stderr and exit code 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+DEMO_SCENARIOS = ("body_vs_world", "camera", "walls")
+
+
+def _fail(message: str) -> int:
+    print(f"se2sim: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _print_outputs(files: Sequence[Path]) -> None:
+    for f in files:
+        print(f"  wrote {f}")
+    recordings = [f for f in files if f.suffix == ".rrd"]
+    if recordings:
+        print("open a recording with:  rerun " + str(recordings[0]))
+        print("check it replays with:  se2sim replay --check " + str(recordings[0]))
+
+
+def cmd_list(_: argparse.Namespace) -> int:
+    import scenarios
+
+    for name in sorted(scenarios.available()):
+        print(f"  {name:<16} {scenarios.describe(name)}")
+    return 0
+
+
+def _run_scenarios(names: Sequence[str], out: Path, record: bool,
+                   seed: int | None) -> list[Path]:
+    from tqdm import tqdm
+
+    import scenarios
+
+    found = scenarios.available()
+    files: list[Path] = []
+    out.mkdir(parents=True, exist_ok=True)
+    bar = tqdm(names, desc="scenarios", unit="scenario", disable=len(names) < 2)
+    for name in bar:
+        bar.set_postfix_str(name)
+        files += found[name].run(out, record=record, seed=seed)
+    return files
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    import scenarios
+
+    found = scenarios.available()
+    if args.name not in found:
+        names = ", ".join(sorted(found))
+        return _fail(f"unknown scenario {args.name!r}; the scenarios are: {names}")
+    _print_outputs(_run_scenarios([args.name], Path(args.out), not args.no_record, args.seed))
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    print("se2sim demo: the lecture's body-frame vs world-frame deltas, the camera example "
+          "and a run into the walls")
+    _print_outputs(_run_scenarios(DEMO_SCENARIOS, Path(args.out), True, None))
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from se2sim import replay
+
+    try:
+        rec = replay.load(args.file)
+    except replay.RecordingError as err:
+        return _fail(str(err))
+    print(replay.summary(rec))
+    status = 0
+    if args.check:
+        report = replay.check(rec)
+        print(report)
+        status = 0 if report.ok else 1
+    if args.export:
+        try:
+            print(f"exported {replay.export(rec, args.export)}")
+        except ValueError as err:
+            return _fail(str(err))
+    if args.plot:
+        from se2sim import plot
+
+        print(f"plotted {plot.recording_figure(rec, Path(args.plot))}")
+    if args.view:
+        _view(Path(args.file))
+    return status
+
+
+def _view(path: Path) -> None:
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+            or sys.platform in ("darwin", "win32")):
+        print(f"no display here: copy {path} to a machine with one and run `rerun {path}`, "
+              f"or serve it to a browser with `rerun --web-viewer {path}`")
+        return
+    subprocess.Popen([sys.executable, "-m", "rerun", str(path)])
+    print(f"started the rerun viewer on {path}")
+
+
+def cmd_bench(_: argparse.Namespace) -> int:
+    root = Path(__file__).resolve().parent.parent / "benchmarks"
+    scripts = sorted(root.glob("bench_*.py"))
+    if not scripts:
+        return _fail("benchmarks/ is not here: run `se2sim bench` from a source checkout")
+    for script in scripts:
+        print(f"== {script.name}", flush=True)
+        done = subprocess.run([sys.executable, str(script)], check=False)
+        if done.returncode:
+            return _fail(f"{script.name} failed with exit code {done.returncode}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="se2sim", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="run the lecture scenarios into logs/")
+    demo.add_argument("--out", default="logs", help="output folder (default: logs)")
+    demo.set_defaults(func=cmd_demo)
+    sub.add_parser("list", help="name every scenario").set_defaults(func=cmd_list)
+    run = sub.add_parser("run", help="run one scenario")
+    run.add_argument("name")
+    run.add_argument("--out", default="logs", help="output folder (default: logs)")
+    run.add_argument("--no-record", action="store_true", help="write figures only")
+    run.add_argument("--seed", type=int, default=None)
+    run.set_defaults(func=cmd_run)
+    rp = sub.add_parser("replay", help="summarise, check, export or plot a recording")
+    rp.add_argument("file")
+    rp.add_argument("--check", action="store_true", help="re-simulate and compare bit for bit")
+    rp.add_argument("--export", metavar="OUT", help="write poses and commands to .csv or .npz")
+    rp.add_argument("--plot", metavar="PNG", help="draw the trajectory with its frames")
+    rp.add_argument("--view", action="store_true", help="open the rerun viewer")
+    rp.set_defaults(func=cmd_replay)
+    sub.add_parser("bench", help="run the benchmarks (source checkout)").set_defaults(
+        func=cmd_bench)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except KeyboardInterrupt:
+        return _fail("interrupted")

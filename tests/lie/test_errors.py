@@ -1,0 +1,285 @@
+"""Bad input at the boundary: each raises, and the message names the argument and the rule.
+
+One test per bad input. ``match`` patterns check the argument's name, the rule broken and,
+where the design asks for it, the measured amount.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from se2sim import SE2, SO2
+
+NONFINITE = [math.nan, math.inf, -math.inf]
+
+
+def hom(x: float, y: float, th: float) -> np.ndarray:
+    return np.array(
+        [[math.cos(th), -math.sin(th), x], [math.sin(th), math.cos(th), y], [0.0, 0.0, 1.0]]
+    )
+
+
+# -- SE2.from_matrix -------------------------------------------------------------------------
+
+
+def test_se2_from_matrix_rejects_a_vector() -> None:
+    with pytest.raises(ValueError, match=r"^M must have shape \(\.\.\., 3, 3\), got \(3,\)"):
+        SE2.from_matrix(np.array([1.0, 2.0, 0.5]))
+
+
+def test_se2_from_matrix_does_not_guess_an_n_by_3_array() -> None:
+    # five (x, y, θ) rows are not a matrix; they must not be taken for one
+    with pytest.raises(ValueError, match=r"^M must have shape \(\.\.\., 3, 3\), got \(5, 3\)"):
+        SE2.from_matrix(np.zeros((5, 3)))
+
+
+def test_se2_from_matrix_rejects_a_2x2() -> None:
+    with pytest.raises(ValueError, match=r"^M must have shape \(\.\.\., 3, 3\), got \(2, 2\)"):
+        SE2.from_matrix(np.eye(2))
+
+
+def test_se2_from_matrix_rejects_a_wrong_last_row() -> None:
+    M = hom(1.0, 2.0, 0.3)
+    M[2] = (0.0, 0.5, 1.0)
+    with pytest.raises(ValueError, match=r"^M's last row is not \(0, 0, 1\): off by 5\.0e-01"):
+        SE2.from_matrix(M)
+
+
+def test_se2_from_matrix_rejects_a_last_row_not_ending_in_one() -> None:
+    M = hom(1.0, 2.0, 0.3)
+    M[2, 2] = 2.0
+    with pytest.raises(ValueError, match=r"last row is not \(0, 0, 1\): off by 1\.0e\+00"):
+        SE2.from_matrix(M)
+
+
+def test_se2_from_matrix_rejects_a_scaled_rotation_with_the_measured_error() -> None:
+    M = hom(0.0, 0.0, 0.0)
+    M[0, 0] = 1.01  # RᵀR − I = diag(0.0201, 0): the error is 2.0e-02
+    pattern = r"^M\[\.\.\., :2, :2\] is not orthonormal: .*= 2\.0e-02 >"
+    with pytest.raises(ValueError, match=pattern):
+        SE2.from_matrix(M)
+
+
+def test_se2_from_matrix_rejects_a_shear() -> None:
+    M = hom(0.0, 0.0, 0.0)
+    M[0, 1] = 0.1  # det = 1 but not orthonormal
+    with pytest.raises(ValueError, match=r"not orthonormal: .*= 1\.0e-01 > 1e-09"):
+        SE2.from_matrix(M)
+
+
+def test_se2_from_matrix_rejects_an_error_just_above_atol() -> None:
+    M = hom(1.0, 2.0, 0.3)
+    M[:2, :2] *= 1.0 + 1e-8  # |RᵀR − I| ≈ 2e-8 > 1e-9
+    with pytest.raises(ValueError, match=r"not orthonormal: .*= 2\.0e-08 > 1e-09"):
+        SE2.from_matrix(M)
+    # but a caller may allow it explicitly
+    T = SE2.from_matrix(M, atol=1e-7)
+    assert abs(T.theta - 0.3) <= 1e-15
+
+
+def test_se2_from_matrix_rejects_a_reflection() -> None:
+    with pytest.raises(ValueError, match=r"reflection.*det = -1"):
+        SE2.from_matrix(np.diag([1.0, -1.0, 1.0]))
+
+
+def test_se2_from_matrix_rejects_an_axis_swap_reflection() -> None:
+    M = np.array([[0.0, 1.0, 3.0], [1.0, 0.0, 4.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(ValueError, match="reflection"):
+        SE2.from_matrix(M)
+
+
+def test_se2_from_matrix_rejects_one_bad_element_in_a_batch() -> None:
+    M = np.stack([hom(0.0, 0.0, 0.1), np.diag([1.0, -1.0, 1.0]), hom(1.0, 1.0, 1.0)])
+    with pytest.raises(ValueError, match="reflection"):
+        SE2.from_matrix(M)
+
+
+@pytest.mark.parametrize("bad", NONFINITE)
+@pytest.mark.parametrize("where", [(0, 0), (0, 2), (1, 2), (2, 2)])
+def test_se2_from_matrix_rejects_non_finite(bad: float, where: tuple[int, int]) -> None:
+    M = hom(1.0, 2.0, 0.3)
+    M[where] = bad
+    pattern = rf"^M must be finite.*at index \({where[0]}, {where[1]}\)"
+    with pytest.raises(ValueError, match=pattern):
+        SE2.from_matrix(M)
+
+
+def test_se2_from_matrix_rejects_non_numeric() -> None:
+    with pytest.raises(ValueError, match=r"^M must be numeric"):
+        SE2.from_matrix([["a", 0, 0], [0, 1, 0], [0, 0, 1]])
+
+
+# -- SO2.from_matrix -------------------------------------------------------------------------
+
+
+def test_so2_from_matrix_rejects_a_vector() -> None:
+    with pytest.raises(ValueError, match=r"^R must have shape \(\.\.\., 2, 2\), got \(2,\)"):
+        SO2.from_matrix(np.array([1.0, 0.0]))
+
+
+def test_so2_from_matrix_does_not_guess_an_n_by_2_array() -> None:
+    with pytest.raises(ValueError, match=r"^R must have shape \(\.\.\., 2, 2\), got \(5, 2\)"):
+        SO2.from_matrix(np.zeros((5, 2)))
+
+
+def test_so2_from_matrix_rejects_a_3x3() -> None:
+    with pytest.raises(ValueError, match=r"^R must have shape \(\.\.\., 2, 2\), got \(3, 3\)"):
+        SO2.from_matrix(np.eye(3))
+
+
+def test_so2_from_matrix_rejects_non_orthonormal_with_the_measured_error() -> None:
+    with pytest.raises(ValueError, match=r"^R is not orthonormal: .*= 2\.0e-02 > 1e-09"):
+        SO2.from_matrix(np.diag([1.01, 1.0]))
+
+
+def test_so2_from_matrix_rejects_a_reflection() -> None:
+    with pytest.raises(ValueError, match=r"^R is a reflection.*det = -1"):
+        SO2.from_matrix(np.diag([1.0, -1.0]))
+
+
+def test_so2_from_matrix_rejects_the_zero_matrix() -> None:
+    with pytest.raises(ValueError, match=r"^R is not orthonormal"):
+        SO2.from_matrix(np.zeros((2, 2)))
+
+
+@pytest.mark.parametrize("bad", NONFINITE)
+def test_so2_from_matrix_rejects_non_finite(bad: float) -> None:
+    R = np.eye(2)
+    R[1, 0] = bad
+    with pytest.raises(ValueError, match=r"^R must be finite.*at index \(1, 0\)"):
+        SO2.from_matrix(R)
+
+
+@pytest.mark.parametrize("bad", NONFINITE)
+def test_so2_from_angle_rejects_non_finite(bad: float) -> None:
+    with pytest.raises(ValueError, match=r"^theta must be finite"):
+        SO2.from_angle(bad)
+    with pytest.raises(ValueError, match=r"^theta must be finite.*at index \(1,\)"):
+        SO2.from_angle(np.array([0.0, bad]))
+
+
+def test_so2_params_must_be_unit() -> None:
+    with pytest.raises(ValueError, match=r"^params is not a unit complex: .*= 5\.0e-03 > 1e-9"):
+        SO2([1.0, 0.1])
+
+
+def test_se2_params_must_be_unit() -> None:
+    with pytest.raises(ValueError, match=r"^params\[\.\.\., :2\] is not a unit complex"):
+        SE2([1.0, 0.1, 0.0, 0.0])
+
+
+# -- SE2.from_xytheta ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", NONFINITE)
+@pytest.mark.parametrize(("index", "name"), [(0, "x"), (1, "y"), (2, "theta")])
+def test_from_xytheta_names_the_non_finite_argument(bad: float, index: int, name: str) -> None:
+    args = [0.5, -0.5, 0.25]
+    args[index] = bad
+    with pytest.raises(ValueError, match=rf"^{name} must be finite"):
+        SE2.from_xytheta(*args)
+
+
+@pytest.mark.parametrize("bad", NONFINITE)
+@pytest.mark.parametrize(("index", "name"), [(0, "x"), (1, "y"), (2, "theta")])
+def test_from_xytheta_names_the_non_finite_array_argument(
+    bad: float, index: int, name: str
+) -> None:
+    args: list[object] = [np.zeros(3), np.zeros(3), np.zeros(3)]
+    arr = np.zeros(3)
+    arr[2] = bad
+    args[index] = arr
+    with pytest.raises(ValueError, match=rf"^{name} must be finite.*at index \(2,\)"):
+        SE2.from_xytheta(*args)
+
+
+def test_from_xytheta_rejects_non_numeric() -> None:
+    with pytest.raises(ValueError, match=r"^y must be numeric"):
+        SE2.from_xytheta(0.0, "north", 0.0)
+
+
+# -- SE2.exp ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("index", [0, 1, 2])
+def test_exp_rejects_nan(index: int) -> None:
+    xi = [0.1, 0.2, 0.3]
+    xi[index] = math.nan
+    with pytest.raises(ValueError, match=r"^xi must be finite"):
+        SE2.exp(xi)
+
+
+def test_exp_rejects_inf_in_a_batch() -> None:
+    xi = np.zeros((4, 3))
+    xi[2, 1] = math.inf
+    with pytest.raises(ValueError, match=r"^xi must be finite.*at index \(2, 1\)"):
+        SE2.exp(xi)
+
+
+@pytest.mark.parametrize("shape", [(2,), (4,), (5, 2), (3, 4)])
+def test_exp_rejects_a_wrong_last_dimension(shape: tuple[int, ...]) -> None:
+    with pytest.raises(
+        ValueError, match=rf"^xi must have shape \(\.\.\., 3\), got {re.escape(str(shape))}"
+    ):
+        SE2.exp(np.zeros(shape))
+
+
+# -- apply, @, interpolate -------------------------------------------------------------------
+
+
+def test_apply_rejects_an_unknown_frame_and_lists_the_allowed_ones() -> None:
+    T = SE2.from_xytheta(1.0, 2.0, 0.3)
+    with pytest.raises(ValueError, match=r"^frame must be one of .*body.*world.*aligned.*robot"):
+        T.apply(SE2.trans_x(1.0), frame="robot")
+
+
+@pytest.mark.parametrize("frame", ["Body", "BODY", "", "local"])
+def test_apply_frame_names_are_exact(frame: str) -> None:
+    with pytest.raises(ValueError, match=r"^frame must be one of"):
+        SE2.identity().apply(SE2.identity(), frame=frame)
+
+
+@pytest.mark.parametrize(
+    "delta", [np.eye(3), (0.1, 0.0, 0.0), SO2.from_angle(0.1)], ids=["matrix", "tuple", "SO2"]
+)
+def test_apply_rejects_a_delta_that_is_not_an_se2(delta: object) -> None:
+    with pytest.raises(TypeError, match=r"^delta must be an SE2"):
+        SE2.identity().apply(delta)  # type: ignore[arg-type]
+
+
+def test_act_rejects_points_of_the_wrong_shape() -> None:
+    with pytest.raises(ValueError, match=r"^points must have shape \(\.\.\., 2\), got \(3,\)"):
+        SE2.identity() @ np.zeros(3)
+
+
+def test_se2_at_so2_is_refused() -> None:
+    with pytest.raises(TypeError, match="ambiguous"):
+        SE2.identity() @ SO2.identity()
+
+
+@pytest.mark.parametrize("t", [-0.1, 1.5, -1e-12, 1.0 + 1e-12])
+def test_interpolate_rejects_t_outside_the_unit_interval(t: float) -> None:
+    with pytest.raises(ValueError, match=r"^t must lie in \[0, 1\]"):
+        SE2.interpolate(SE2.identity(), SE2.trans_x(1.0), t)
+
+
+def test_interpolate_rejects_one_bad_t_in_an_array() -> None:
+    with pytest.raises(ValueError, match=r"^t must lie in \[0, 1\]"):
+        SE2.interpolate(SE2.identity(), SE2.trans_x(1.0), np.array([0.0, 0.5, 2.0]))
+
+
+@pytest.mark.parametrize("t", NONFINITE)
+def test_interpolate_rejects_non_finite_t(t: float) -> None:
+    with pytest.raises(ValueError, match=r"^t must be finite"):
+        SE2.interpolate(SE2.identity(), SE2.trans_x(1.0), t)
+
+
+def test_from_rotation_translation_checks_its_arguments() -> None:
+    with pytest.raises(TypeError, match=r"^rotation must be an SO2"):
+        SE2.from_rotation_translation(0.3, [1.0, 2.0])  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^translation must have shape \(\.\.\., 2\)"):
+        SE2.from_rotation_translation(SO2.identity(), [1.0, 2.0, 3.0])
