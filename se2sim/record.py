@@ -164,6 +164,8 @@ class Recorder:
     def log_goal(self, T_world_goal: SE2) -> None:
         """Draw a goal pose from the current step on."""
         self._require_open()
+        if self._pending_reset is not None:
+            self._start_episode()
         self.flush()
         self.stream.set_time("step", sequence=max(self._row, 0))
         self.stream.set_time("sim_time", duration=self._last_sim_ns * 1e-9)
@@ -176,6 +178,8 @@ class Recorder:
         self._require_open()
         if not re.fullmatch(r"[A-Za-z0-9_]+", name):
             raise ValueError(f"name must be letters, digits or _, got {name!r}")
+        if self._pending_reset is not None:
+            self._start_episode()
         rows, sim_ns, values = self._scalars.setdefault(name, ([], [], []))
         rows.append(self._row)
         sim_ns.append(self._last_sim_ns)

@@ -240,8 +240,10 @@ class SE2:
         return c.complex_to_points(self._rot * z + self._trans)
 
     def inverse(self) -> SE2:
-        """``T⁻¹ = (Rᵀ, −Rᵀ t)``."""
-        r_inv = self._rot.conjugate()
+        """``T⁻¹ = (Rᵀ, −Rᵀ t)``; the rotation as ``conj(r) / |r|²``, so that rounding drift
+        of ``|r|`` cancels in ``T @ T⁻¹`` instead of compounding."""
+        r = self._rot
+        r_inv = r.conjugate() / (r.real * r.real + r.imag * r.imag)
         return SE2._make(r_inv, -(r_inv * self._trans))
 
     def log(self) -> np.ndarray:

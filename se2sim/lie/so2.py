@@ -104,7 +104,8 @@ class SO2:
         return c.complex_to_points(self._z * z)
 
     def inverse(self) -> SO2:
-        return SO2._make(self._z.conjugate())
+        z = self._z
+        return SO2._make(z.conjugate() / (z.real * z.real + z.imag * z.imag))
 
     def log(self) -> Any:
         """Logarithm: the angle ω in (-π, π] [rad]."""

@@ -25,6 +25,31 @@ def _check(cond: bool, message: str) -> None:
         raise ValueError(message)
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _coerce_fields(obj: Any, where: str) -> None:
+    """Check (and normalise) every field typed float, int, bool, str or a float pair."""
+    for f in dataclasses.fields(obj):
+        v = getattr(obj, f.name)
+        bad = f"{where}.{f.name} must be"
+        if f.type == "float":
+            _check(_is_number(v) and math.isfinite(v), f"{bad} a finite number, got {v!r}")
+            object.__setattr__(obj, f.name, float(v))
+        elif f.type == "int":
+            _check(isinstance(v, int) and not isinstance(v, bool), f"{bad} an integer, got {v!r}")
+        elif f.type == "bool":
+            _check(isinstance(v, bool), f"{bad} true or false, got {v!r}")
+        elif f.type == "str":
+            _check(isinstance(v, str), f"{bad} a string, got {v!r}")
+        elif f.type == "tuple[float, float]":
+            _check(isinstance(v, (list, tuple)) and len(v) == 2
+                   and all(_is_number(e) and math.isfinite(e) for e in v),
+                   f"{bad} two finite numbers, got {v!r}")
+            object.__setattr__(obj, f.name, (float(v[0]), float(v[1])))
+
+
 def _finite(*values: float) -> bool:
     return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
 
@@ -50,11 +75,10 @@ class Obstacle:
     ground_friction: float = 0.5
 
     def __post_init__(self) -> None:
+        _coerce_fields(self, "obstacle")
         _check(self.shape in ("box", "circle"),
                f"obstacle shape must be 'box' or 'circle', got {self.shape!r}")
-        _check(_finite(self.x, self.y, self.theta), "obstacle x, y, theta must be finite")
-        object.__setattr__(self, "size", tuple(float(s) for s in self.size))
-        _check(len(self.size) == 2 and all(s > 0 for s in self.size) and _finite(*self.size),
+        _check(all(s > 0 for s in self.size),
                f"obstacle size must be two positive widths [m], got {self.size}")
         _check(_finite(self.radius) and self.radius > 0,
                f"obstacle radius must be positive [m], got {self.radius}")
@@ -77,6 +101,7 @@ class RobotConfig:
     friction: float = 0.2
 
     def __post_init__(self) -> None:
+        _coerce_fields(self, "robot")
         _check(_finite(self.length, self.width) and self.length > 0 and self.width > 0,
                f"robot length and width must be positive [m], got {self.length}, {self.width}")
         _check(_finite(self.mass) and self.mass > 0,
@@ -105,7 +130,7 @@ class CameraConfig:
         return CameraMount(SE2.from_xytheta(self.x, self.y, self.theta), self.fov, self.max_range)
 
     def __post_init__(self) -> None:
-        _check(_finite(self.x, self.y, self.theta), "camera x, y, theta must be finite")
+        _coerce_fields(self, "camera")
         self.mount()  # validates fov and max_range
 
 
@@ -150,17 +175,21 @@ class WorldConfig:
     solver_iterations: int = 20
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "arena", tuple(float(a) for a in self.arena))
-        _check(len(self.arena) == 2 and _finite(*self.arena) and min(self.arena) > 0,
-               f"arena must be two positive sizes [m], got {self.arena}")
+        _coerce_fields(self, "config")
+        _check(min(self.arena) > 0, f"arena must be two positive sizes [m], got {self.arena}")
+        for name in ("obstacles", "landmarks"):
+            _check(isinstance(getattr(self, name), (list, tuple)),
+                   f"config.{name} must be a list, got {getattr(self, name)!r}")
         _check(_finite(self.wall_thickness) and self.wall_thickness > 0,
                f"wall_thickness must be positive [m], got {self.wall_thickness}")
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
         _check(all(isinstance(o, Obstacle) for o in self.obstacles),
                "obstacles must be Obstacle values")
-        landmarks = tuple(tuple(float(v) for v in p) for p in self.landmarks)
-        _check(all(len(p) == 2 and _finite(*p) for p in landmarks),
-               "landmarks must be finite (x, y) pairs [m]")
+        _check(all(isinstance(p, (list, tuple)) and len(p) == 2
+                   and all(_is_number(v) and math.isfinite(v) for v in p)
+                   for p in self.landmarks),
+               f"config.landmarks must be finite (x, y) pairs [m], got {self.landmarks!r}")
+        landmarks = tuple((float(p[0]), float(p[1])) for p in self.landmarks)
         object.__setattr__(self, "landmarks", landmarks)
         _check(_finite(self.dt) and self.dt > 0, f"dt must be positive [s], got {self.dt}")
         _check(isinstance(self.substeps, int) and self.substeps >= 1,
@@ -187,7 +216,7 @@ class WorldConfig:
         if "camera" in values:
             values["camera"] = CameraConfig(**_known_keys(CameraConfig, values["camera"],
                                                           "camera"))
-        if "obstacles" in values:
+        if isinstance(values.get("obstacles"), list):
             values["obstacles"] = tuple(
                 Obstacle(**_known_keys(Obstacle, o, f"obstacles[{i}]"))
                 for i, o in enumerate(values["obstacles"])

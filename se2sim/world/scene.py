@@ -146,13 +146,21 @@ class Scene:
         worst: tuple[str, float] | None = None
         centre = self.robot.position
         for info in self.space.shape_query(self.robot_shape):
-            depth = -min((p.distance for p in info.contact_point_set.points), default=0.0)
-            # pymunk reports depth 0 for a degenerate overlap (centres coincide): measure how
-            # deep the robot origin lies inside the other shape as well.
-            depth = max(depth, -info.shape.point_query(centre).distance)
+            # pymunk's sign of a poly-circle query depends on the argument order, and a
+            # degenerate overlap (centres coincide) reads 0: take the deepest of both orders
+            # and of the robot origin inside the other shape.
+            depth = max(
+                _depth(self.robot_shape.shapes_collide(info.shape)),
+                _depth(info.shape.shapes_collide(self.robot_shape)),
+                -info.shape.point_query(centre).distance,
+            )
             if depth > self.config.collision_slop and (worst is None or depth > worst[1]):
                 worst = (self.labels.get(info.shape, "shape"), depth)
         return worst
+
+
+def _depth(points: pymunk.ContactPointSet) -> float:
+    return max((-p.distance for p in points.points), default=0.0)
 
 
 def _box_corners(pose: SE2, size_x: float, size_y: float) -> list[tuple[float, float]]:

@@ -7,15 +7,17 @@ How a control step works (``World.step``):
    swings about the world origin along an arc, not a chord). ``n`` grows past
    ``config.substeps`` when a command is fast, so that no point of the robot moves more
    than ``config.max_substep_motion`` per substep (thinner than a wall: no tunnelling).
+   A world-frame rotation far from the origin is a long arc: it gets many substeps.
 2. Each substep, the robot's ``velocity_func`` — called by pymunk *inside* ``Space.step``,
    before the contact solver — sets the chord velocity that reaches the next path pose in
    one substep. The solver then removes whatever a wall or obstacle forbids; velocities set
    outside the step would bypass it.
-3. One idle substep (aiming at the final pose) lets the solver push out the last overlap.
+3. Two settle substeps aiming at the final pose let the solver push out the last overlap
+   and integrate that push (pymunk moves bodies at the start of a step).
 4. No contact during the step: the pose is snapped to the analytic target, so free-space
    motion equals the group result bit for bit. Contact: the pose is read back from pymunk.
 
-Time per control step is exactly ``config.dt``, split into ``n + 1`` equal substeps.
+Time per control step is exactly ``config.dt``, split into ``n + 2`` equal substeps.
 """
 
 from __future__ import annotations
@@ -31,7 +33,9 @@ from se2sim.camera import Observation
 from se2sim.lie import SE2
 from se2sim.motion import Command, Frame, Target, path_poses, target_pose
 from se2sim.world.config import WorldConfig
-from se2sim.world.scene import ROBOT_TYPE, Scene
+from se2sim.world.scene import ROBOT_TYPE, STATIC_TYPE, Scene
+
+SETTLE_SUBSTEPS = 2  # substeps aiming at the final pose that end every control step
 
 
 class StepObserver(Protocol):
@@ -81,6 +85,7 @@ class World:
         self.recorder = recorder
         self.last_command: Command | None = None
         self._goal = (0.0, 0.0, 0.0)
+        self._pressed: list[tuple[float, float]] = []  # fixed contact normals, last substep
         self._speed_cap = (math.inf, math.inf)
         self._contact = _ContactLog()
         self._scene = self._new_scene()
@@ -148,18 +153,22 @@ class World:
         """``ValueError`` unless ``delta`` is one finite pose within the per-step limits."""
         if not isinstance(delta, SE2) or delta.shape != ():
             raise ValueError(f"delta must be a single SE2 pose, got {delta!r}")
-        dist = math.hypot(delta.x, delta.y)
-        if not (math.isfinite(dist) and math.isfinite(delta.theta)):
+        if not (math.isfinite(delta.x) and math.isfinite(delta.y) and math.isfinite(delta.theta)):
             raise ValueError(f"delta must be finite, got {delta}")
+        norm_error = abs(abs(delta.rotation.params @ (1.0, 1j)) - 1.0)
+        if norm_error > 1e-9:
+            raise ValueError(f"delta's rotation is not unit: ||R| − 1| = {norm_error:.1e} > 1e-9"
+                             " (use delta.normalized())")
+        dist = math.hypot(delta.x, delta.y)
         if dist > self.config.max_delta_translation:
             raise ValueError(
-                f"delta translation {dist:.4g} m exceeds max_delta_translation "
-                f"{self.config.max_delta_translation:.4g} m"
+                f"delta translation {dist:.9g} m exceeds max_delta_translation "
+                f"{self.config.max_delta_translation:.9g} m"
             )
         if abs(delta.theta) > self.config.max_delta_rotation:
             raise ValueError(
-                f"delta rotation {abs(delta.theta):.4g} rad exceeds max_delta_rotation "
-                f"{self.config.max_delta_rotation:.4g} rad"
+                f"delta rotation {abs(delta.theta):.9g} rad exceeds max_delta_rotation "
+                f"{self.config.max_delta_rotation:.9g} rad"
             )
 
     def step(self, delta: SE2, frame: Frame | str = Frame.BODY,
@@ -173,13 +182,20 @@ class World:
         commanded = target_pose(T_start, delta, frame, target, self.T_robot_camera)
         goals = self._substep_goals(T_start, delta, frame, target, commanded)
         n = len(goals)
-        h = self.config.dt / (n + 1)
+        h = self.config.dt / (n + SETTLE_SUBSTEPS)
         self._contact.clear()
         robot = self._scene.robot
         robot.activate()
         space = self._scene.space
-        for k in range(n + 1):
-            self._goal = goals[min(k, n - 1)]
+        contact = self._contact
+        for goal in goals + [goals[-1]] * SETTLE_SUBSTEPS:
+            # Settle: two more substeps aiming at the final pose. pymunk moves bodies at the
+            # *start* of a step with the velocities the previous step solved, so the first
+            # one sees the overlap the last chord made and the second one integrates the
+            # push-out.
+            self._goal = goal
+            self._pressed = contact.fixed_normals
+            contact.fixed_normals = []
             space.step(h)
         if self._contact.touched:
             pos = robot.position
@@ -198,7 +214,7 @@ class World:
             contact_normal=self._contact.normal.copy(),
             contact_impulse=self._contact.impulse,
             obstacle_poses=self.obstacle_poses(),
-            substeps=n + 1,
+            substeps=n + SETTLE_SUBSTEPS,
             step=self.step_count,
             time=self.time,
         )
@@ -209,43 +225,55 @@ class World:
     def _substep_goals(self, T_start: SE2, delta: SE2, frame: Frame, target: Target,
                        commanded: SE2) -> list[tuple[float, float, float]]:
         """Path poses ``(x, y, unwrapped angle)`` for substeps 1..n; the last is the exact
-        target. Also sets the drive's speed caps (twice the fastest chord)."""
+        target. Also sets the drive's speed caps (twice the fastest chord).
+
+        ``n`` is bounded up front: along ``Exp(sξ)`` every point of the robot moves at most
+        ``|v| + |ω| (r_robot + r_pivot)`` per unit ``s``, where ``r_pivot`` is how far the
+        robot origin is from the centre the motion turns about (world origin, camera)."""
         cfg = self.config
-        n = cfg.substeps
-        for _ in range(2):
-            s = np.arange(1, n + 1, dtype=np.float64) / n
-            xyt = path_poses(T_start, delta, s, frame, target, self.T_robot_camera).as_xytheta()
-            xyt[-1] = (commanded.x, commanded.y, commanded.theta)
-            start = np.array([[T_start.x, T_start.y, T_start.theta]])
-            steps = np.diff(np.concatenate([start, xyt]), axis=0)
-            steps[:, 2] = (steps[:, 2] + math.pi) % (2 * math.pi) - math.pi
-            chord = np.hypot(steps[:, 0], steps[:, 1])
-            motion = float(np.max(chord + np.abs(steps[:, 2]) * cfg.robot.radius))
-            if motion <= cfg.max_substep_motion:
-                break
-            n = math.ceil(n * motion / cfg.max_substep_motion * 1.05)
-        h = cfg.dt / (n + 1)
-        self._speed_cap = (2.0 * float(np.max(chord)) / h + 1e-9,
-                           2.0 * float(np.max(np.abs(steps[:, 2]))) / h + 1e-9)
-        angles = self._scene.robot.angle + np.cumsum(steps[:, 2])
+        vx, vy, w = delta.log().tolist()
+        pivot = {Frame.BODY: 0.0, Frame.ALIGNED: 0.0,
+                 Frame.WORLD: math.hypot(T_start.x, T_start.y)}[frame]
+        if target == Target.CAMERA:
+            pivot += math.hypot(self.T_robot_camera.x, self.T_robot_camera.y)
+        reach = math.hypot(vx, vy) + abs(w) * (cfg.robot.radius + pivot)
+        n = max(cfg.substeps, math.ceil(reach / cfg.max_substep_motion))
+        s = np.arange(1, n + 1, dtype=np.float64) / n
+        xyt = path_poses(T_start, delta, s, frame, target, self.T_robot_camera).as_xytheta()
+        xyt[-1] = (commanded.x, commanded.y, commanded.theta)
+        h = cfg.dt / (n + SETTLE_SUBSTEPS)
+        chord = reach / n  # an upper bound of every point's motion per substep [m]
+        # Turning may run up to twice the command's rate, and at least fast enough to take
+        # back a spin a contact gave (no point of the robot faster than a chord per substep).
+        turn = max(2.0 * abs(w) / n, cfg.max_substep_motion / cfg.robot.radius)
+        self._speed_cap = (2.0 * chord / h, turn / h)
+        angles = self._scene.robot.angle + w * s  # θ(s) = θ0 + sω exactly, unwrapped
         return list(zip(xyt[:, 0].tolist(), xyt[:, 1].tolist(), angles.tolist(), strict=True))
 
     def _drive(self, body: pymunk.Body, gravity: Any, damping: float, dt: float) -> None:
         """Velocity update of the robot: the chord velocity to the current goal, capped."""
         gx, gy, ga = self._goal
+        v_cap, w_cap = self._speed_cap
+        w = (ga - body.angle) / dt
+        body.angular_velocity = max(-w_cap, min(w_cap, w))
         pos = body.position
         vx, vy = (gx - pos.x) / dt, (gy - pos.y) / dt
-        w = (ga - body.angle) / dt
-        v_cap, w_cap = self._speed_cap
+        for nx, ny in self._pressed:
+            # Don't drive into a wall or fixed obstacle it touched last substep: the solver
+            # would stop it anyway, but a hard push into a two-point contact makes its
+            # sequential impulses spin the robot. Pushing movable obstacles is unaffected.
+            into = vx * nx + vy * ny
+            if into > 0.0:
+                vx, vy = vx - into * nx, vy - into * ny
         speed = math.hypot(vx, vy)
         if speed > v_cap:
             vx, vy = vx * v_cap / speed, vy * v_cap / speed
         body.velocity = (vx, vy)
-        body.angular_velocity = max(-w_cap, min(w_cap, w))
 
 
 class _ContactLog:
-    """Collects the robot's contacts over one control step (a pymunk post-solve callback)."""
+    """Collects the robot's contacts (a pymunk post-solve callback): over one control step
+    for the result, and per substep the normals of fixed things the robot presses on."""
 
     def __init__(self) -> None:
         self.clear()
@@ -255,15 +283,20 @@ class _ContactLog:
         self.impulse = 0.0
         self.normal = np.zeros(2)
         self._strongest = -1.0
+        self.fixed_normals: list[tuple[float, float]] = []
 
     def on_post_solve(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         self.touched = True
         j = arbiter.total_impulse.length
         self.impulse += j
+        robot_first = arbiter.shapes[0].collision_type == ROBOT_TYPE
+        other = arbiter.shapes[1 if robot_first else 0]
+        n = arbiter.normal
+        sign = 1.0 if robot_first else -1.0
+        if other.collision_type == STATIC_TYPE:
+            self.fixed_normals.append((sign * n.x, sign * n.y))
         if j > self._strongest:
             self._strongest = j
-            n = arbiter.normal
-            sign = 1.0 if arbiter.shapes[0].collision_type == ROBOT_TYPE else -1.0
             self.normal = np.array([sign * n.x, sign * n.y])
 
 

@@ -1,0 +1,39 @@
+"""The shared command line of the scenario scripts: ``--out DIR``, ``--no-record``, ``--seed N``."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+RunFunction = Callable[..., list[Path]]
+
+
+def parser(name: str, description: str) -> argparse.ArgumentParser:
+    """The argument parser of scenario ``name``."""
+    p = argparse.ArgumentParser(prog=f"python scenarios/{name}.py", description=description)
+    p.add_argument("--out", metavar="DIR", type=Path, default=Path("logs"),
+                   help="directory for the figures and recordings (default: logs)")
+    p.add_argument("--no-record", action="store_true",
+                   help="write no rerun recording (.rrd), only the figures")
+    p.add_argument("--seed", metavar="N", type=int, default=None,
+                   help="random seed (only scenarios with random choices use it)")
+    return p
+
+
+def report(files: Sequence[Path]) -> None:
+    """Print each written file; for a recording also how to open it."""
+    for path in files:
+        print(path)
+        if path.suffix == ".rrd":
+            print(f"  open it with: rerun {path}")
+
+
+def main(name: str, run: RunFunction, doc: str | None,
+         argv: Sequence[str] | None = None) -> int:
+    """Parse ``argv``, run the scenario, print what it wrote; the exit status."""
+    description = (doc or "").strip().splitlines()[0] if (doc or "").strip() else None
+    args = parser(name, description or name).parse_args(argv)
+    files = run(args.out, record=not args.no_record, seed=args.seed)
+    report(files)
+    return 0

@@ -1,0 +1,201 @@
+"""SE(2) example camera: a point seen by the robot's camera, in the world: v_S = T_SR·T_RC·v_C.
+
+The lecture's slide "SE(2) example camera": the robot is at ``T_SR = T_world_robot =
+(R(θ), p)``, the camera is mounted at ``T_RC = T_robot_camera = (I, (0.1, 0)ᵀ)``, so the
+camera is at ``T_SC = T_SR · T_RC`` and a point ``v_C`` given in the camera frame is
+``v_S = T_SC · v_C`` in the world. Numbers: ``θ = π/6``, ``p = (0.3, 0.2)``,
+``v_C = (0.5, 0.2)``.
+
+Second part: the *camera* is moved by the delta sequence of ``body_vs_world`` (five
+``T_x(0.1)``, four ``T_θ(π/8)``, five ``T_x(0.1)``), read in the camera frame
+(``T_SC ← T_SC · Δ``) and in the world frame (``T_SC ← Δ · T_SC``); the robot follows
+rigidly, ``T_SR = T_SC · T_RC⁻¹``. Everything goes through the pymunk world
+(``World.step(Δ, frame, target="camera")``) and the exact group math, which must agree to
+1e-12. Writes ``camera.png`` (and ``camera.rrd``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from scenarios._common import FREE_SPACE_ATOL, Run, drive, recorder, written
+from scenarios.body_vs_world import START, deltas
+from se2sim import plot
+from se2sim.lie import SE2
+from se2sim.motion import Frame, Target, Trajectory
+from se2sim.world import World, WorldConfig
+
+NAME = "camera"
+THETA = math.pi / 6  # [rad] robot heading
+P = (0.3, 0.2)  # [m] robot position
+V_CAMERA = (0.5, 0.2)  # [m] the point in the camera frame
+FRAMES = {"camera": Frame.BODY, "world": Frame.WORLD}
+CAMERA_COLORS = ("tab:red", "tab:green")
+ROBOT_COLORS = ("lightcoral", "yellowgreen")
+
+
+@dataclass(frozen=True)
+class CameraExample:
+    """The slide's numbers: the three frames and the point in each of them [m, rad]."""
+
+    T_world_robot: SE2
+    T_robot_camera: SE2
+    T_world_camera: SE2
+    v_camera: np.ndarray
+    v_robot: np.ndarray
+    v_world: np.ndarray
+
+
+def example(world: World | None = None) -> CameraExample:
+    """The point example, with the robot placed in the pymunk world; ``RuntimeError`` if the
+    world's camera pose or the point disagree with the group math."""
+    world = world or World(WorldConfig())
+    T_world_robot = SE2.from_xytheta(P[0], P[1], THETA)
+    world.reset(T_world_robot)
+    T_robot_camera = world.T_robot_camera
+    T_world_camera = world.camera_pose
+    v_camera = np.array(V_CAMERA, dtype=np.float64)
+    v_world = world.mount.to_world(world.pose, v_camera)
+    exact = (T_world_robot @ T_robot_camera) @ v_camera
+    T_exact = T_world_robot @ T_robot_camera
+    err = max(float(np.max(np.abs(T_world_camera.params - T_exact.params))),
+              float(np.max(np.abs(v_world - exact))))
+    if err > FREE_SPACE_ATOL:
+        raise RuntimeError(f"{NAME}: the world's camera pose or v_world differ from "
+                           f"T_SR · T_RC by {err:.3g} > {FREE_SPACE_ATOL:g}")
+    return CameraExample(T_world_robot, T_robot_camera, T_world_camera, v_camera,
+                         T_robot_camera @ v_camera, v_world)
+
+
+def simulate(rec: Any = None, config: WorldConfig | None = None) -> dict[str, Run]:
+    """The camera moved by the delta sequence in the camera frame (``"camera"``) and in the
+    world frame (``"world"``): two episodes of one world."""
+    world = World(config or WorldConfig(), recorder=rec)
+    return {key: drive(world, START, deltas(), frame, Target.CAMERA, name=NAME,
+                       free_space=True)
+            for key, frame in FRAMES.items()}
+
+
+def trajectories() -> dict[str, Trajectory]:
+    """Robot poses of both camera runs (camera poses: ``poses @ T_robot_camera``)."""
+    return {key: r.physical for key, r in simulate().items()}
+
+
+def _vec(v: np.ndarray) -> str:
+    return f"({plot.fmt(v[0])}, {plot.fmt(v[1])})"
+
+
+def draw_point_panel(ax: Any, ex: CameraExample, fov: float) -> None:
+    """Panel 1: the world, robot and camera frames and the point in each of them."""
+    plot.setup_axes(ax, (-0.3, 1.1), (-0.45, 0.95),
+                    title="$v_S = T_{SC}\\,v_C = T_{SR}\\,T_{RC}\\,v_C$\n"
+                          "a point seen by the camera, in the world")
+    plot.draw_fov(ax, ex.T_world_camera, fov, 0.65, alpha=0.08)
+    plot.draw_robot(ax, ex.T_world_robot, WorldConfig().robot, color="0.4")
+    p, c, v = ex.T_world_robot.translation, ex.T_world_camera.translation, ex.v_world
+    for start, color in (((0.0, 0.0), "0.55"), (p, "0.55"), (c, "tab:blue")):
+        ax.plot([start[0], v[0]], [start[1], v[1]], ":", color=color, linewidth=1.1, zorder=1)
+    plot.draw_frame(ax, SE2.identity(), 0.2, label="{world} / {S}", label_offset=(0.02, -0.09),
+                    colors=("darkred", "darkgreen"), width=2.2, head=11)
+    plot.draw_frame(ax, ex.T_world_robot, 0.09, label="{robot} / {R}", colors=ROBOT_COLORS,
+                    width=2.6, head=10, label_offset=(-0.13, -0.13))
+    plot.draw_frame(ax, ex.T_world_camera, 0.14, label="{camera} / {C}", colors=CAMERA_COLORS,
+                    width=1.6, head=9, label_offset=(0.25, -0.02))
+    # v_C's coordinates, measured along the camera's own axes
+    corner = ex.T_world_camera @ np.array([ex.v_camera[0], 0.0])
+    ax.plot([c[0], corner[0], v[0]], [c[1], corner[1], v[1]], "--", color="tab:blue",
+            linewidth=0.9, alpha=0.7, zorder=1)
+    ax.text(*(0.5 * (c + corner)), f"{plot.fmt(ex.v_camera[0])}", fontsize=8, color="tab:blue",
+            ha="left", va="top", rotation=math.degrees(THETA), rotation_mode="anchor")
+    ax.text(*(0.5 * (corner + v)), f" {plot.fmt(ex.v_camera[1])}", fontsize=8,
+            color="tab:blue", ha="left", va="center")
+    ax.plot(*v, marker="o", color="tab:blue", markersize=7, zorder=6)
+    ax.annotate("$v$", v, xytext=(8, 6), textcoords="offset points", fontsize=12,
+                color="tab:blue")
+    lines = [
+        f"$T_{{SR}} = (R(\\pi/6),\\ ({plot.fmt(P[0], 1)}, {plot.fmt(P[1], 1)})^T)$",
+        "$T_{RC} = (I,\\ (0.1, 0)^T)$",
+        f"$v_C = {_vec(ex.v_camera)}$",
+        f"$v_R = T_{{RC}}\\,v_C = {_vec(ex.v_robot)}$",
+        f"$v_S = T_{{SR}}\\,v_R = {_vec(ex.v_world)}$",
+    ]
+    ax.text(0.98, 0.03, "\n".join(lines), transform=ax.transAxes, ha="right", va="bottom",
+            fontsize=9.5, linespacing=1.5,
+            bbox={"boxstyle": "round,pad=0.4", "fc": "white", "ec": "0.6", "alpha": 0.95},
+            zorder=7)
+
+
+def draw_motion_panel(ax: Any, traj: Trajectory, frame: str, T_robot_camera: SE2,
+                      config: WorldConfig) -> None:
+    """Panels 2 and 3: camera frames (bold) and robot frames (pale) along the sequence."""
+    if frame == "camera":
+        title = "$T_{SC} \\leftarrow T_{SC}\\,\\Delta$ — Δ in the camera frame"
+    else:
+        title = "$T_{SC} \\leftarrow \\Delta\\,T_{SC}$ — Δ in the world frame"
+    plot.setup_axes(ax, (-0.8, 1.3), (-0.85, 0.85),
+                    title=f"{title}\nrobot follows: $T_{{SR}} = T_{{SC}}\\,T_{{RC}}^{{-1}}$",
+                    ticks=[-0.5, 0.0, 0.5, 1.0])
+    cams = traj.poses @ T_robot_camera
+    plot.draw_frame(ax, SE2.identity(), 0.2, label="{S}", colors=("darkred", "darkgreen"),
+                    width=2.4, head=12, label_offset=(-0.1, -0.08), fontsize=10)
+    plot.draw_path(ax, traj.poses, color="0.6", linestyle=":", linewidth=1.0, label="robot")
+    plot.draw_motion(ax, traj, T_robot_camera, color="0.3", linestyle="--", linewidth=1.0)
+    last = traj.poses[-1]
+    plot.draw_fov(ax, cams[-1], config.camera.fov, 0.4)
+    plot.draw_robot(ax, traj.poses[0], config.robot, color="0.5")
+    plot.draw_robot(ax, last, config.robot, color="0.3")
+    plot.draw_frame(ax, traj.poses, 0.1, colors=ROBOT_COLORS, width=1.2, head=7)
+    plot.draw_frame(ax, cams, 0.1, width=1.4, head=8)
+    plot.annotate_points(
+        ax, [cams[-1].translation, last.translation],
+        [f"camera ({plot.fmt(cams[-1].x, 1)}, {plot.fmt(cams[-1].y, 1)}, π/2)",
+         f"robot ({plot.fmt(last.x, 1)}, {plot.fmt(last.y, 1)}, π/2)"],
+        [(-45, 45), (40, -40)] if frame == "world" else [(-70, 30), (55, -30)])
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=CAMERA_COLORS[0], linewidth=2, label="camera frames"),
+               Line2D([], [], color=ROBOT_COLORS[0], linewidth=2, label="robot frames"),
+               Line2D([], [], color="0.3", linestyle="--", label="camera path"),
+               Line2D([], [], color="0.6", linestyle=":", label="robot path")]
+    ax.legend(handles=handles, loc="upper left", fontsize=8.5, framealpha=0.9)
+
+
+def figure(ex: CameraExample, trajs: dict[str, Trajectory], config: WorldConfig,
+           path: Path) -> Path:
+    """Three panels: the point in three frames | Δ in the camera frame | Δ in the world."""
+    fig, axes = plot.new_figure(3, panel_size=(5.0, 5.4))
+    draw_point_panel(axes[0], ex, config.camera.fov)
+    for ax, key in zip(axes[1:], ("camera", "world"), strict=True):
+        draw_motion_panel(ax, trajs[key], key, ex.T_robot_camera, config)
+    fig.suptitle("SE(2) example camera: $T_{SR} = (R(\\theta), p)$, "
+                 "$T_{RC} = (I, (0.1, 0)^T)$, $T_{SC} = T_{SR}\\,T_{RC}$", fontsize=12)
+    return plot.save(fig, path)
+
+
+def run(out_dir: Path, *, record: bool = True, seed: int | None = None) -> list[Path]:
+    """The point example and both camera runs; ``camera.png``. ``seed`` is unused."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    config = WorldConfig()
+    ex = example(World(config))
+    with recorder(NAME, out_dir, record) as rec:
+        runs = simulate(rec, config)
+    png = figure(ex, {key: r.physical for key, r in runs.items()}, config,
+                 out_dir / f"{NAME}.png")
+    return written(out_dir, NAME, record, png)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from scenarios import _cli
+
+    return _cli.main(NAME, run, __doc__, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,249 @@
+"""Matplotlib figures of poses, paths and worlds (the only module that imports matplotlib).
+
+Everything draws on plain ``matplotlib.figure.Figure`` objects (no ``pyplot``), so no display
+and no GUI backend is ever touched: figures are only saved to files. Matplotlib itself is
+imported lazily, inside ``new_figure``; importing this module is cheap.
+
+Conventions of the drawings: a frame is a red x-axis arrow and a green y-axis arrow; lengths
+are in meters (data units); panels have equal aspect, a grid and axes ``x [m]``, ``y [m]``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from se2sim.lie import SE2
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from se2sim.motion import Trajectory
+    from se2sim.world.config import Obstacle, RobotConfig, WorldConfig
+
+FRAME_COLORS = ("tab:red", "tab:green")
+WALL_COLOR = "0.35"
+STATIC_COLOR = "0.55"
+MOVABLE_COLOR = "tab:blue"
+
+
+def new_figure(ncols: int = 1, nrows: int = 1, *,
+               panel_size: tuple[float, float] = (5.0, 5.0),
+               width_ratios: Sequence[float] | None = None) -> tuple[Figure, list[Axes]]:
+    """A figure with ``nrows × ncols`` panels of about ``panel_size`` inches (columns sized
+    by ``width_ratios`` when given), flattened to a list, row by row."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(panel_size[0] * ncols, panel_size[1] * nrows),
+                 layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False, width_ratios=width_ratios)
+    return fig, [ax for row in axes for ax in row]
+
+
+def setup_axes(ax: Axes, xlim: tuple[float, float] = (-1.0, 1.0),
+               ylim: tuple[float, float] = (-1.0, 1.0), title: str | None = None,
+               *, fontsize: float = 11.0, margin: float = 0.0,
+               ticks: Sequence[float] | None = None) -> None:
+    """Axes ``x [m]``, ``y [m]`` over ``xlim`` × ``ylim`` (widened by ``margin`` [m] on each
+    side, so that frames on the border are not cut), equal aspect, grid, ``title``;
+    ``ticks`` on both axes when given."""
+    ax.set_xlim(xlim[0] - margin, xlim[1] + margin)
+    ax.set_ylim(ylim[0] - margin, ylim[1] + margin)
+    if ticks is not None:
+        ax.set_xticks(list(ticks))
+        ax.set_yticks(list(ticks))
+    ax.set_aspect("equal", adjustable="box")
+    ax.grid(True, color="0.85", linewidth=0.8)
+    ax.set_axisbelow(True)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if title is not None:
+        ax.set_title(title, fontsize=fontsize)
+
+
+def _poses(T: SE2) -> np.ndarray:
+    return np.asarray(T.as_xytheta(), dtype=np.float64).reshape(-1, 3)
+
+
+def draw_arrow(ax: Axes, start: ArrayLike, vector: ArrayLike, color: Any, *,
+               width: float = 1.6, head: float = 9.0, alpha: float = 1.0,
+               zorder: float = 3.0) -> None:
+    """An arrow from ``start`` along ``vector`` (data units); ``head`` is its head size in
+    points, so heads look alike at every zoom."""
+    from matplotlib.patches import FancyArrowPatch
+
+    x, y = np.asarray(start, dtype=np.float64).reshape(2).tolist()
+    dx, dy = np.asarray(vector, dtype=np.float64).reshape(2).tolist()
+    arrow = FancyArrowPatch((x, y), (x + dx, y + dy),
+                            arrowstyle="-|>", mutation_scale=head, color=color,
+                            linewidth=width, alpha=alpha, shrinkA=0.0, shrinkB=0.0,
+                            zorder=zorder)
+    ax.add_patch(arrow)
+
+
+def draw_frame(ax: Axes, T: SE2, length: float = 0.1, label: str | None = None,
+               colors: tuple[Any, Any] = FRAME_COLORS, *, width: float = 1.6,
+               head: float = 9.0, alpha: float = 1.0, fontsize: float = 9.0,
+               label_offset: tuple[float, float] | None = None) -> None:
+    """Frame(s) ``T`` (one pose or a batch): x axis in ``colors[0]``, y axis in ``colors[1]``,
+    ``length`` [m] long. ``label`` is written beside the origin (offset ``label_offset`` [m]
+    in the world, default: behind the origin, between the −x and −y directions)."""
+    for x, y, th in _poses(T):
+        c, s = math.cos(th), math.sin(th)
+        draw_arrow(ax, (x, y), (length * c, length * s), colors[0], width=width, head=head,
+                   alpha=alpha)
+        draw_arrow(ax, (x, y), (-length * s, length * c), colors[1], width=width, head=head,
+                   alpha=alpha)
+        if label is not None:
+            if label_offset is None:
+                # Opposite to the quadrant the axes span: the label never sits on an arrow.
+                dx, dy = -0.45 * length * (c - s), -0.45 * length * (s + c)
+            else:
+                dx, dy = label_offset
+            ax.text(x + dx, y + dy, label, fontsize=fontsize, ha="center", va="center",
+                    zorder=5, bbox={"boxstyle": "round,pad=0.15", "fc": "white",
+                                    "ec": "none", "alpha": 0.8})
+
+
+def draw_path(ax: Axes, poses: SE2 | np.ndarray, *, color: Any = "0.3",
+              linestyle: str = "-", linewidth: float = 1.2, marker: str | None = None,
+              label: str | None = None, alpha: float = 1.0, zorder: float = 2.0) -> None:
+    """The polyline through the positions of ``poses`` (an ``SE2`` batch or ``(n, 2)``)."""
+    xy = poses.translation.reshape(-1, 2) if isinstance(poses, SE2) else np.asarray(poses)
+    ax.plot(xy[:, 0], xy[:, 1], color=color, linestyle=linestyle, linewidth=linewidth,
+            marker=marker, markersize=3.0, label=label, alpha=alpha, zorder=zorder)
+
+
+def _outline(T: SE2, points: np.ndarray) -> np.ndarray:
+    return np.asarray(T @ points)
+
+
+def box_outline(T: SE2, size: tuple[float, float]) -> np.ndarray:
+    """Closed outline ``(5, 2)`` of a ``size`` box centred on pose ``T``."""
+    hx, hy = 0.5 * size[0], 0.5 * size[1]
+    return _outline(T, np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]]))
+
+
+def circle_outline(T: SE2, radius: float, n: int = 64) -> np.ndarray:
+    """Closed outline ``(n + 1, 2)`` of a circle of ``radius`` centred on ``T``."""
+    a = np.linspace(0.0, 2.0 * math.pi, n + 1)
+    return _outline(T, radius * np.stack([np.cos(a), np.sin(a)], axis=1))
+
+
+def draw_polygon(ax: Axes, outline: np.ndarray, *, facecolor: Any = "none",
+                 edgecolor: Any = "0.3", linewidth: float = 1.2, linestyle: str = "-",
+                 alpha: float = 1.0, hatch: str | None = None, zorder: float = 1.0,
+                 label: str | None = None) -> None:
+    """A filled polygon through ``outline`` ``(n, 2)``."""
+    from matplotlib.patches import Polygon
+
+    ax.add_patch(Polygon(outline, closed=True, facecolor=facecolor, edgecolor=edgecolor,
+                         linewidth=linewidth, linestyle=linestyle, alpha=alpha, hatch=hatch,
+                         zorder=zorder, label=label))
+
+
+def draw_obstacle(ax: Axes, obstacle: Obstacle, pose: SE2 | None = None, *,
+                  linestyle: str = "-", alpha: float = 1.0, label: str | None = None) -> None:
+    """One obstacle at ``pose`` (default: its configured pose); movable ones in blue."""
+    T = SE2.from_xytheta(obstacle.x, obstacle.y, obstacle.theta) if pose is None else pose
+    outline = (box_outline(T, obstacle.size) if obstacle.shape == "box"
+               else circle_outline(T, obstacle.radius))
+    color = MOVABLE_COLOR if obstacle.movable else STATIC_COLOR
+    draw_polygon(ax, outline, facecolor=color, edgecolor=color, linestyle=linestyle,
+                 alpha=0.35 * alpha, linewidth=1.5, label=label)
+    draw_polygon(ax, outline, edgecolor=color, linestyle=linestyle, alpha=alpha,
+                 linewidth=1.5)
+
+
+def draw_world(ax: Axes, config: WorldConfig, obstacle_poses: SE2 | None = None, *,
+               landmarks: bool = False) -> None:
+    """The walls (hatched bands just outside the arena) and the obstacles of ``config``.
+
+    ``obstacle_poses``: poses ``(k,)`` of the movable obstacles (as ``World.obstacle_poses``)
+    to draw them elsewhere than at their configured start.
+    """
+    if config.walls:
+        w, h = config.arena
+        t = config.wall_thickness
+        inner = box_outline(SE2.identity(), (w, h))
+        outer = box_outline(SE2.identity(), (w + 2 * t, h + 2 * t))
+        ring = np.concatenate([outer, inner[::-1]])
+        draw_polygon(ax, ring, facecolor=WALL_COLOR, edgecolor=WALL_COLOR, linewidth=0.8)
+    k = 0
+    for ob in config.obstacles:
+        pose = None
+        if ob.movable:
+            if obstacle_poses is not None:
+                pose = obstacle_poses[k]
+            k += 1
+        draw_obstacle(ax, ob, pose)
+    if landmarks and config.landmarks:
+        xy = np.asarray(config.landmarks)
+        ax.scatter(xy[:, 0], xy[:, 1], marker="*", s=60, color="goldenrod", zorder=2)
+
+
+def draw_robot(ax: Axes, T: SE2, robot: RobotConfig, *, color: Any = "0.2",
+               alpha: float = 1.0, linestyle: str = "-") -> None:
+    """Robot footprint(s) at ``T`` (one pose or a batch), outline only."""
+    for x, y, th in _poses(T):
+        draw_polygon(ax, box_outline(SE2.from_xytheta(x, y, th), (robot.length, robot.width)),
+                     edgecolor=color, alpha=alpha, linestyle=linestyle, zorder=2.5)
+
+
+def draw_fov(ax: Axes, T_world_camera: SE2, fov: float, length: float, *,
+             color: Any = "tab:blue", alpha: float = 0.15) -> None:
+    """The camera's field-of-view wedge: ``fov`` [rad] wide about its +x axis, ``length`` [m]."""
+    a = np.linspace(-0.5 * fov, 0.5 * fov, 32)
+    wedge = np.concatenate([[[0.0, 0.0]], length * np.stack([np.cos(a), np.sin(a)], axis=1)])
+    outline = _outline(T_world_camera, wedge)
+    draw_polygon(ax, outline, facecolor=color, edgecolor="none", alpha=alpha, zorder=1.5)
+    draw_polygon(ax, outline, edgecolor=color, linewidth=0.8, alpha=0.7, zorder=1.5)
+
+
+def annotate_points(ax: Axes, points: Iterable[ArrayLike], texts: Iterable[str],
+                    offsets: Iterable[tuple[float, float]], *, fontsize: float = 9.0,
+                    leader: bool = True) -> None:
+    """Texts in boxes next to points, each shifted by its offset in points (1/72 in), with a
+    thin leader line to the point when ``leader``."""
+    arrowprops = {"arrowstyle": "-", "color": "0.5", "linewidth": 0.7, "shrinkA": 0.0,
+                  "shrinkB": 2.0} if leader else None
+    for p, text, off in zip(points, texts, offsets, strict=True):
+        px, py = np.asarray(p, dtype=np.float64).reshape(2).tolist()
+        ax.annotate(text, (px, py), xytext=off, textcoords="offset points",
+                    fontsize=fontsize, ha="center", va="center", arrowprops=arrowprops,
+                    bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.7",
+                          "alpha": 0.9}, zorder=6)
+
+
+def fmt(value: float, digits: int = 2) -> str:
+    """A number rounded to ``digits`` decimals, never printed as ``-0.0``."""
+    return f"{round(float(value), digits) + 0.0:.{digits}f}"
+
+
+def save(fig: Figure, path: str | Path, *, dpi: int = 150) -> Path:
+    """Write ``fig`` to ``path`` (parents created) and return the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+def draw_motion(ax: Axes, trajectory: Trajectory, T_robot_camera: SE2 | None = None, *,
+                samples: int = 24, **path_style: Any) -> None:
+    """The exact continuous path of every command of ``trajectory`` (``motion.path_poses``
+    from the pose before it): straight for a translation, an arc about the world origin for
+    a world-frame rotation. Meaningful for exact (contact-free) trajectories."""
+    from se2sim.motion import path_poses
+
+    s = np.linspace(0.0, 1.0, samples)
+    pieces = [path_poses(trajectory.poses[k], cmd.delta, s, cmd.frame, cmd.target,
+                         T_robot_camera).translation
+              for k, cmd in enumerate(trajectory.commands)]
+    if pieces:
+        draw_path(ax, np.concatenate(pieces), **path_style)

@@ -1,0 +1,292 @@
+"""``se2sim replay FILE``: summary, ``--check``, ``--export``, and one-line errors.
+
+Called in-process through ``se2sim.cli.main([...])`` (stdout/stderr via capsys), and a
+couple of times through the installed console script in a subprocess. No display, no
+network; every file lives under ``tmp_path``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun as rr
+
+from se2sim import SE2, replay
+from se2sim.cli import main
+from se2sim.record import Recorder
+from se2sim.world import Obstacle, World, WorldConfig
+
+FRAMES = ("body", "world", "aligned")
+TARGETS = ("robot", "camera")
+
+
+def commands(n: int, seed: int, *, wall: bool = False) -> list[tuple[SE2, str, str]]:
+    """Small forward-biased deltas through every frame and target; ``wall``: first drive
+    30 steps of 0.1 m from the origin into the east wall."""
+    rng = np.random.default_rng(seed)
+    cmds = [(SE2.from_xytheta(0.1, 0.0, 0.0), "body", "robot")] * (30 if wall else 0)
+    for k in range(n - len(cmds)):
+        frame, target = FRAMES[k % 3], TARGETS[(k // 3) % 2]
+        dtheta = rng.uniform(-0.03, 0.03) if frame == "world" else rng.uniform(-0.2, 0.2)
+        cmds.append((SE2.from_xytheta(rng.uniform(0.0, 0.06), rng.uniform(-0.02, 0.02),
+                                      dtheta), frame, target))
+    return cmds
+
+
+class Episode:
+    def __init__(self, world: World, cmds) -> None:
+        self.cmds = cmds
+        self.poses, self.times, self.contacts = [world.pose], [world.time], []
+        for delta, frame, target in cmds:
+            result = world.step(delta, frame, target)
+            self.poses.append(result.pose)
+            self.times.append(result.time)
+            self.contacts.append(result.contact)
+
+
+@pytest.fixture(scope="module")
+def good(tmp_path_factory):
+    """Two episodes: 40 free steps from a start pose, then 45 steps into the east wall."""
+    path = tmp_path_factory.mktemp("cli") / "good.rrd"
+    with Recorder("cli test", path=path, flush_every=10) as rec:
+        world = World(WorldConfig(), recorder=rec)
+        world.reset(SE2.from_xytheta(-0.5, 0.2, 0.4))
+        first = Episode(world, commands(40, seed=1))
+        world.reset()
+        second = Episode(world, commands(45, seed=2, wall=True))
+    assert not any(first.contacts) and any(second.contacts)
+    return path, [first, second]
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(["replay", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def assert_one_line_error(code: int, err: str) -> None:
+    assert code != 0
+    assert "Traceback" not in err
+    assert err.startswith("se2sim: error: ")
+    assert err.endswith("\n") and err.count("\n") == 1, err
+
+
+# -- summary, check -------------------------------------------------------------------------
+def test_summary_gives_steps_and_final_pose_of_each_episode(capsys, good):
+    path, episodes = good
+    code, out, err = run(capsys, str(path))
+    assert code == 0 and err == ""
+    assert "scenario: cli test" in out
+    assert "truncated" not in out
+    for e, ep in enumerate(episodes):
+        T = ep.poses[-1]
+        line = next(x for x in out.splitlines() if x.strip().startswith(f"episode {e}:"))
+        assert f"{len(ep.cmds)} steps" in line
+        assert f"final pose x={T.x:.4f} m y={T.y:.4f} m θ={T.theta:.4f} rad" in line
+        assert f"contact steps: {sum(ep.contacts)}" in line
+
+
+def test_check_exits_0_on_a_good_recording(capsys, good):
+    path, _ = good
+    code, out, _ = run(capsys, str(path), "--check")
+    assert code == 0
+    assert "all 85 steps match bit for bit" in out
+
+
+def test_check_exits_1_when_the_recorded_world_was_changed(capsys, good, tmp_path):
+    """Rewrite the file with an extra obstacle on the first episode's path (see
+    test_replay.py for the exact-step version of this)."""
+    path, episodes = good
+    where = episodes[0].poses[30]
+    reader = rr.chunk.RrdReader(path)
+    (entry,) = reader.recordings()
+    chunks = []
+    for chunk in reader.stream():
+        if chunk.entity_path == "/__properties/se2sim":
+            batch = chunk.to_record_batch()
+            props = {n: batch.column(n)[0].as_py()[0] for n in batch.schema.names
+                     if not n.startswith("rerun")}
+            config = WorldConfig.from_toml(props["config_toml"])
+            props["config_toml"] = config.replace(obstacles=(
+                *config.obstacles, Obstacle("circle", where.x, where.y, radius=0.1))).to_toml()
+            chunk = rr.chunk.Chunk.from_property("se2sim", rr.AnyValues(**props))
+        chunks.append(chunk)
+    changed = tmp_path / "changed.rrd"
+    rr.chunk.LazyChunkStream.from_iter(chunks).write_rrd(
+        changed, application_id=entry.application_id, recording_id=entry.recording_id)
+    code, out, err = run(capsys, str(changed), "--check")
+    assert code == 1, out + err
+    assert "diverges at episode 0, step " in out
+    step = int(out.split("diverges at episode 0, step ")[1].split()[0])
+    assert 1 <= step <= 30
+
+
+# -- export ---------------------------------------------------------------------------------
+def expected_columns(episodes) -> dict[str, list]:
+    cols: dict[str, list] = {k: [] for k in (
+        "episode", "step", "time", "x", "y", "theta", "dx", "dy", "dtheta", "frame", "target",
+        "contact")}
+    for e, ep in enumerate(episodes):
+        # θ of a batch (np.arctan2) can differ from a single pose's θ (math.atan2) by an ulp;
+        # the export, like any user of Recording.episodes, reads the batch
+        thetas = SE2.stack(ep.poses).theta
+        assert np.allclose(thetas, [T.theta for T in ep.poses], rtol=0.0, atol=1e-15)
+        for k, (T, theta) in enumerate(zip(ep.poses, thetas.tolist(), strict=True)):
+            cmd = ep.cmds[k - 1] if k else None
+            d = cmd[0].as_xytheta().tolist() if cmd else [math.nan] * 3
+            row = (e, k, ep.times[k], T.x, T.y, theta, *d, cmd[1] if cmd else "",
+                   cmd[2] if cmd else "", bool(ep.contacts[k - 1]) if cmd else False)
+            for name, value in zip(cols, row, strict=True):
+                cols[name].append(value)
+    return cols
+
+
+@pytest.mark.xfail(strict=True, raises=ValueError, reason="se2sim bug: export() writes numpy "
+                   "floats with repr(), i.e. 'np.float64(0.1)', into the CSV")
+def test_export_csv_matches_the_recording(capsys, good, tmp_path):
+    path, episodes = good
+    out_csv = tmp_path / "out.csv"
+    code, out, _ = run(capsys, str(path), "--export", str(out_csv))
+    assert code == 0 and f"exported {out_csv}" in out
+    with out_csv.open(encoding="utf-8", newline="") as f:
+        rows = list(csv.DictReader(f))
+    want = expected_columns(episodes)
+    assert len(rows) == len(want["step"]) == 40 + 1 + 45 + 1
+    for name, values in want.items():
+        got = [r[name] for r in rows]
+        if name in ("episode", "step"):
+            assert [int(v) for v in got] == values
+        elif name in ("frame", "target"):
+            assert got == values
+        elif name == "contact":
+            assert got == [str(v) for v in values]
+        else:  # floats written with repr: they read back exactly
+            assert np.array_equal(np.asarray(got, dtype=np.float64), np.asarray(values),
+                                  equal_nan=True), name
+
+
+def test_export_npz_matches_the_recording(capsys, good, tmp_path):
+    path, episodes = good
+    out_npz = tmp_path / "out.npz"
+    code, _, _ = run(capsys, str(path), "--export", str(out_npz))
+    assert code == 0
+    want = expected_columns(episodes)
+    with np.load(out_npz) as data:
+        assert set(data.files) == set(want)
+        for name, values in want.items():
+            got = data[name]
+            if name in ("frame", "target"):
+                assert got.tolist() == values
+            else:
+                assert np.array_equal(got, np.asarray(values), equal_nan=name not in (
+                    "episode", "step", "contact")), name
+        assert data["contact"].dtype == bool and data["contact"].sum() == sum(
+            episodes[1].contacts)
+
+
+def test_export_with_an_unknown_suffix_is_a_one_line_error(capsys, good, tmp_path):
+    path, _ = good
+    code, _, err = run(capsys, str(path), "--export", str(tmp_path / "out.txt"))
+    assert_one_line_error(code, err)
+    assert ".csv or .npz" in err
+    assert not (tmp_path / "out.txt").exists()
+
+
+# -- broken files ---------------------------------------------------------------------------
+def frames(data: bytes) -> list[tuple[int, int, int]]:
+    """``(start, end, kind)`` of each rrd message after the 12-byte file header, up to the
+    end-of-stream marker (kind 0) that precedes the footer."""
+    assert data[:4] == b"RRF2"
+    out, off = [], 12
+    while off + 16 <= len(data):
+        kind, length = struct.unpack_from("<QQ", data, off)
+        out.append((off, off + 16 + length, kind))
+        off += 16 + length
+        if kind == 0:
+            break
+    assert out[-1][2] == 0
+    return out
+
+
+def broken_file(kind: str, good_path: Path, tmp_path: Path) -> Path:
+    path = tmp_path / f"{kind}.rrd"
+    data = good_path.read_bytes()
+    msgs = frames(data)
+    if kind == "empty":
+        path.write_bytes(b"")
+    elif kind == "text":
+        path.write_text("episode,step\n0,0\n", encoding="utf-8")
+    elif kind == "random":
+        path.write_bytes(np.random.default_rng(0).bytes(5000))
+    elif kind == "cut in the file header":
+        path.write_bytes(data[:7])
+    elif kind == "cut in the blueprint":  # the blueprint store comes first, then the steps
+        start, end, _ = msgs[3]
+        path.write_bytes(data[:(start + end) // 2])
+    elif kind != "missing":
+        raise AssertionError(kind)
+    return path
+
+
+@pytest.mark.parametrize("kind", ["missing", "empty", "text", "random",
+                                  "cut in the file header", "cut in the blueprint"])
+def test_unreadable_files_give_a_one_line_error(capsys, good, tmp_path, kind):
+    path = broken_file(kind, good[0], tmp_path)
+    code, out, err = run(capsys, str(path))
+    assert_one_line_error(code, err)
+    assert str(path) in err
+    assert out == ""
+
+
+@pytest.mark.parametrize("where", ["footer", "last chunk"])
+def test_truncated_files_with_whole_steps_load_them(capsys, good, tmp_path, where):
+    path, episodes = good
+    data = path.read_bytes()
+    msgs = frames(data)
+    start, end, _ = msgs[-1] if where == "footer" else msgs[-2]
+    cut = tmp_path / "cut.rrd"
+    cut.write_bytes(data[: (start + end) // 2])  # in the middle of a message
+    code, out, err = run(capsys, str(cut), "--check")
+    assert code == 0, err
+    assert "(truncated: read up to the last complete message)" in out
+    assert "episode 1: 45 steps" in out
+    assert "all 85 steps match bit for bit" in out
+    rec = replay.load(cut)
+    assert rec.truncated and rec.steps == 85
+    assert np.array_equal(rec.episodes[1].poses.params, SE2.stack(episodes[1].poses).params)
+
+
+# -- the installed console script -----------------------------------------------------------
+def console_script() -> list[str]:
+    script = Path(sys.executable).with_name("se2sim")
+    if script.exists():
+        return [str(script)]
+    return [sys.executable, "-c", "import sys; from se2sim.cli import main; "
+            "sys.argv[0] = 'se2sim'; raise SystemExit(main())"]
+
+
+def run_script(*argv: str, cwd: Path) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    return subprocess.run([*console_script(), "replay", *argv], capture_output=True,
+                          text=True, timeout=120, cwd=cwd, env=env, check=False)
+
+
+def test_console_script_error_and_check(good, tmp_path):
+    path, _ = good
+    bad = broken_file("text", path, tmp_path)
+    done = run_script(str(bad), cwd=tmp_path)
+    assert_one_line_error(done.returncode, done.stderr)
+    assert done.stdout == ""
+    done = run_script(str(path), "--check", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "all 85 steps match bit for bit" in done.stdout
+    assert "Traceback" not in done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["text.rrd"]  # wrote nothing

@@ -1,0 +1,86 @@
+"""se2sim.plot: lazy matplotlib, no pyplot, no display; helpers draw what they say."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from se2sim import plot
+from se2sim.lie import SE2
+from se2sim.motion import rollout
+from se2sim.world import WorldConfig
+
+
+def test_importing_se2sim_plot_and_the_scenarios_loads_no_matplotlib() -> None:
+    code = ("import sys, se2sim, se2sim.plot, scenarios; scenarios.available(); "
+            "assert 'matplotlib' not in sys.modules, 'matplotlib imported'; "
+            "assert 'rerun' not in sys.modules, 'rerun imported'")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=False, env={"PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_a_figure_is_drawn_and_saved_without_pyplot_or_display(tmp_path: Path) -> None:
+    code = f"""
+import sys
+from se2sim import plot
+from se2sim.lie import SE2
+from se2sim.world import WorldConfig
+fig, axes = plot.new_figure(2)
+plot.setup_axes(axes[0], title="t")
+plot.draw_frame(axes[0], SE2.from_xytheta([0.0, 0.5], [0.0, 0.2], [0.0, 1.0]), 0.1, label="a")
+plot.draw_world(axes[1], WorldConfig(), landmarks=True)
+plot.save(fig, {str(tmp_path / "f.png")!r})
+assert "matplotlib.pyplot" not in sys.modules
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=False, env={"PATH": "/usr/bin:/bin"})  # no DISPLAY
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "f.png").stat().st_size > 1000
+
+
+def test_draw_frame_draws_two_arrows_per_pose_along_the_axes() -> None:
+    _fig, (ax,) = plot.new_figure()
+    T = SE2.from_xytheta([0.0, 1.0], [0.0, 2.0], [0.0, math.pi / 2])
+    plot.draw_frame(ax, T, 0.5)
+    arrows = ax.patches
+    assert len(arrows) == 4
+    # second pose: x axis points along world +y, y axis along world -x
+    x_axis, y_axis = arrows[2], arrows[3]
+    (x0, y0), (x1, y1) = x_axis._posA_posB  # type: ignore[attr-defined]
+    np.testing.assert_allclose([x0, y0, x1, y1], [1.0, 2.0, 1.0, 2.5], atol=1e-12)
+    (x0, y0), (x1, y1) = y_axis._posA_posB  # type: ignore[attr-defined]
+    np.testing.assert_allclose([x0, y0, x1, y1], [1.0, 2.0, 0.5, 2.0], atol=1e-12)
+
+
+def test_outlines_and_motion_path() -> None:
+    box = plot.box_outline(SE2.from_xytheta(1.0, 0.0, math.pi / 2), (0.4, 0.2))
+    np.testing.assert_allclose(box[0], [1.1, -0.2], atol=1e-12)
+    np.testing.assert_allclose(box[0], box[-1])
+    circle = plot.circle_outline(SE2.trans(0.5, 0.5), 0.2)
+    np.testing.assert_allclose(np.hypot(*(circle - 0.5).T), 0.2, atol=1e-12)
+    # a world-frame rotation is drawn as an arc about the world origin
+    traj = rollout(SE2.trans(0.5, 0.0), [SE2.rot(math.pi / 2)], "world")
+    _fig, (ax,) = plot.new_figure()
+    plot.draw_motion(ax, traj, samples=9)
+    xy = np.asarray(ax.lines[0].get_xydata(), dtype=np.float64)
+    np.testing.assert_allclose(np.hypot(xy[:, 0], xy[:, 1]), 0.5, atol=1e-12)
+    np.testing.assert_allclose(xy[-1], [0.0, 0.5], atol=1e-12)
+
+
+def test_draw_world_draws_walls_and_every_obstacle() -> None:
+    config = WorldConfig()
+    _fig, (ax,) = plot.new_figure()
+    plot.draw_world(ax, config)
+    # walls: one polygon; each obstacle: a fill and an outline
+    assert len(ax.patches) == 1 + 2 * len(config.obstacles)
+
+
+def test_fmt_never_prints_negative_zero() -> None:
+    assert plot.fmt(-1e-17) == "0.00"
+    assert plot.fmt(-0.004, 2) == "0.00"
+    assert plot.fmt(-0.5, 1) == "-0.5"

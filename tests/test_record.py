@@ -1,0 +1,235 @@
+"""se2sim.record: what a Recorder writes reads back bit for bit, and survives crashes.
+
+Every recording lives under pytest's ``tmp_path``. The SIGKILL test runs a child Python
+(``sys.executable``) that records with ``flush_every=10`` and is killed by the test.
+"""
+
+from __future__ import annotations
+
+import select
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from se2sim import SE2, replay
+from se2sim.record import Recorder
+from se2sim.world import World, WorldConfig
+
+FRAMES = ("body", "world", "aligned")
+TARGETS = ("robot", "camera")
+
+
+# -- helpers --------------------------------------------------------------------------------
+def mixed_commands(n: int, seed: int = 0) -> list[tuple[SE2, str, str]]:
+    """30 body-frame steps of 0.1 m from the origin straight into the east wall (x = 2 m),
+    then random small deltas cycling through every frame and target."""
+    rng = np.random.default_rng(seed)
+    cmds = [(SE2.from_xytheta(0.1, 0.0, 0.0), "body", "robot") for _ in range(min(n, 30))]
+    for k in range(n - len(cmds)):
+        frame, target = FRAMES[k % 3], TARGETS[(k // 3) % 2]
+        # a world-frame turn swings the robot about the world origin: keep it small
+        dtheta = rng.uniform(-0.05, 0.05) if frame == "world" else rng.uniform(-0.3, 0.3)
+        delta = SE2.from_xytheta(rng.uniform(-0.08, 0.12), rng.uniform(-0.05, 0.05), dtheta)
+        cmds.append((delta, frame, target))
+    return cmds
+
+
+class Truth:
+    """What the world itself reported, to compare the recording against."""
+
+    def __init__(self, world: World) -> None:
+        self.poses = [world.pose]
+        self.times = [world.time]
+        self.contacts: list[bool] = []
+
+    def add(self, result) -> None:
+        self.poses.append(result.pose)
+        self.times.append(result.time)
+        self.contacts.append(result.contact)
+
+    @property
+    def params(self) -> np.ndarray:
+        return SE2.stack(self.poses).params
+
+
+def assert_same(traj, truth: Truth, cmds, contacts=None) -> None:
+    n = len(cmds)
+    assert len(traj) == n
+    assert np.array_equal(traj.poses.params, truth.params[: n + 1])
+    assert np.array_equal(traj.times, np.asarray(truth.times[: n + 1]))
+    assert traj.poses.params.dtype == np.float64 and traj.times.dtype == np.float64
+    assert np.array_equal(traj.deltas.params, SE2.stack([d for d, _, _ in cmds]).params)
+    assert [c.frame.value for c in traj.commands] == [f for _, f, _ in cmds]
+    assert [c.target.value for c in traj.commands] == [t for _, _, t in cmds]
+    if contacts is not None:
+        assert np.array_equal(contacts, np.asarray(truth.contacts[:n], dtype=bool))
+
+
+def record(path: Path, cmds, config: WorldConfig | None = None, *, flush_every: int = 200,
+           name: str = "test") -> Truth:
+    with Recorder(name, path=path, flush_every=flush_every) as rec:
+        world = World(config or WorldConfig(), recorder=rec)
+        truth = Truth(world)
+        for delta, frame, target in cmds:
+            truth.add(world.step(delta, frame, target))
+    return truth
+
+
+# -- 1. a 1000-step run reads back bit for bit ----------------------------------------------
+@pytest.fixture(scope="module")
+def long_run(tmp_path_factory):
+    path = tmp_path_factory.mktemp("record") / "long.rrd"
+    cmds = mixed_commands(1000)
+    config = WorldConfig()
+    truth = record(path, cmds, config, name="long run")
+    return path, cmds, config, truth
+
+
+def test_long_run_reads_back_bit_for_bit(long_run):
+    path, cmds, config, truth = long_run
+    rec = replay.load(path)
+    assert not rec.truncated
+    assert rec.steps == 1000 and len(rec.episodes) == 1
+    assert_same(rec.trajectory, truth, cmds, rec.contacts[0])
+    assert rec.config == config
+    assert rec.properties["scenario"] == "long run"
+    assert rec.properties["config_toml"] == config.to_toml()
+
+
+def test_long_run_exercises_every_frame_target_and_contacts(long_run):
+    """Guards the test above: the run mixes all commands and touches things, sometimes."""
+    _, cmds, _, truth = long_run
+    assert {(f, t) for _, f, t in cmds} == {(f, t) for f in FRAMES for t in TARGETS}
+    contacts = np.asarray(truth.contacts)
+    assert contacts[18:30].all(), "the first phase drives into the east wall"
+    assert not contacts[:15].any()
+    assert 30 < contacts.sum() < 900
+    # stopped by the wall (inner face at x = 2 m, robot half-length 0.15 m), not at x = 3 m
+    assert 1.84 < truth.poses[30].x < 1.86
+
+
+@pytest.mark.parametrize("flush_every", [1, 7, 10_000])
+def test_flush_every_does_not_change_what_is_read(tmp_path, flush_every):
+    cmds = mixed_commands(45, seed=3)
+    truth = record(tmp_path / "f.rrd", cmds, flush_every=flush_every)
+    rec = replay.load(tmp_path / "f.rrd")
+    assert_same(rec.trajectory, truth, cmds, rec.contacts[0])
+
+
+def test_constructor_reset_then_user_reset_gives_one_episode(tmp_path):
+    start = SE2.from_xytheta(0.3, -0.2, 0.7)
+    cmds = mixed_commands(12, seed=5)[-12:]
+    with Recorder(path=tmp_path / "r.rrd") as rec:
+        world = World(WorldConfig(), recorder=rec)  # resets at the origin
+        world.reset(start)
+        truth = Truth(world)
+        for d, f, t in cmds:
+            truth.add(world.step(d, f, t))
+    loaded = replay.load(tmp_path / "r.rrd")
+    assert len(loaded.episodes) == 1
+    assert np.array_equal(loaded.trajectory.poses[0].params, start.params)
+    assert_same(loaded.trajectory, truth, cmds)
+
+
+def test_recorder_rejects_a_second_world(tmp_path):
+    with Recorder(path=tmp_path / "two.rrd") as rec:
+        World(WorldConfig(), recorder=rec)
+        with pytest.raises(ValueError, match="one world"):
+            World(WorldConfig(), recorder=rec)
+
+
+def test_flush_every_must_be_positive(tmp_path):
+    with pytest.raises(ValueError, match="flush_every"):
+        Recorder(path=tmp_path / "x.rrd", flush_every=0)
+
+
+# -- 3. crash safety ------------------------------------------------------------------------
+@pytest.mark.parametrize("error", [RuntimeError, KeyboardInterrupt])
+def test_run_that_raises_mid_episode_keeps_every_step(tmp_path, error):
+    path = tmp_path / "crash.rrd"
+    cmds = mixed_commands(53, seed=7)
+    truth = None
+    with pytest.raises(error), Recorder("crash", path=path, flush_every=10) as rec:
+        world = World(WorldConfig(), recorder=rec)
+        truth = Truth(world)
+        for d, f, t in cmds:
+            truth.add(world.step(d, f, t))
+        raise error("mid-episode")
+    loaded = replay.load(path)
+    assert loaded.steps == 53  # 53 is not a multiple of 10: the exit flushed the last 4
+    assert_same(loaded.trajectory, truth, cmds, loaded.contacts[0])
+
+
+CHILD = textwrap.dedent("""
+    import sys, time
+    from se2sim import SE2
+    from se2sim.record import Recorder
+    from se2sim.world import World, WorldConfig
+
+    path, mode, report = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    rec = Recorder("killed", path=path, flush_every=10)
+    world = World(WorldConfig(), recorder=rec)
+    deltas = [SE2.from_xytheta(0.02, 0.0, 0.05), SE2.from_xytheta(0.01, 0.005, 0.04)]
+    for k in range(1, 10**6):
+        world.step(deltas[k % 2], ("body", "aligned")[k % 2], ("robot", "camera")[k % 3 == 0])
+        if k == report:  # the reset row + `report` steps = a whole number of flushes
+            print("flushed", k, flush=True)
+            if mode == "idle":
+                time.sleep(120)
+""")
+
+
+def child_truth(n: int) -> Truth:
+    world = World(WorldConfig())
+    truth = Truth(world)
+    deltas = [SE2.from_xytheta(0.02, 0.0, 0.05), SE2.from_xytheta(0.01, 0.005, 0.04)]
+    for k in range(1, n + 1):
+        truth.add(world.step(deltas[k % 2], ("body", "aligned")[k % 2],
+                             ("robot", "camera")[k % 3 == 0]))
+    return truth
+
+
+@pytest.mark.parametrize("mode", ["idle", "busy"])
+def test_sigkilled_process_leaves_what_was_flushed(tmp_path, mode):
+    """Killed while sleeping after a flush ("idle") the file must hold exactly the flushed
+    steps; killed while recording ("busy") it holds at least those, or is refused with a
+    one-line RecordingError."""
+    script = tmp_path / "child.py"
+    script.write_text(CHILD, encoding="utf-8")
+    path = tmp_path / "killed.rrd"
+    flushed = 39  # rows: reset + 39 steps = 4 flushes of 10
+    proc = subprocess.Popen([sys.executable, str(script), str(path), mode, str(flushed)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=tmp_path)
+    try:
+        ready, _, _ = select.select([proc.stdout], [], [], 60.0)
+        assert ready, "the child printed nothing within 60 s"
+        line = proc.stdout.readline()
+        assert line.split() == ["flushed", str(flushed)], proc.stderr.read()
+        if mode == "busy":
+            time.sleep(0.3)  # let it record (and flush) some more
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+        proc.stdout.close()
+        proc.stderr.close()
+    assert proc.returncode == -signal.SIGKILL
+    try:
+        loaded = replay.load(path)
+    except replay.RecordingError as err:
+        assert mode == "busy", f"a file killed between flushes must load: {err}"
+        assert "\n" not in str(err) and str(err)
+        return
+    n = loaded.steps
+    assert n >= flushed
+    if mode == "idle":
+        assert n == flushed
+    truth = child_truth(n)
+    assert np.array_equal(loaded.trajectory.poses.params, truth.params)
+    assert np.array_equal(loaded.trajectory.times, np.asarray(truth.times))
