@@ -66,6 +66,18 @@ class CameraMount:
         visible = (np.abs(bearing) <= 0.5 * self.fov) & (distance <= self.max_range)
         return Observation(p_camera, visible, bearing, distance)
 
+    def visible(self, T_world_robot: SE2, landmarks_world: Any) -> np.ndarray:
+        """Visibility of landmarks ``(M, 2)`` from robots ``T_world_robot`` of any shape:
+        a bool array ``(*T_world_robot.shape, M)`` (broadcasts like ``observe``)."""
+        p_world = np.asarray(landmarks_world, dtype=np.float64).reshape(-1, 2)
+        T_camera_world = self.camera_pose(T_world_robot).inverse()
+        if T_camera_world.shape:
+            T_camera_world = T_camera_world[..., None]  # broadcast against the M landmarks
+        p_camera = T_camera_world @ p_world
+        distance = np.hypot(p_camera[..., 0], p_camera[..., 1])
+        bearing = np.arctan2(p_camera[..., 1], p_camera[..., 0])
+        return (np.abs(bearing) <= 0.5 * self.fov) & (distance <= self.max_range)
+
     def to_world(self, T_world_robot: SE2, points_camera: Any) -> np.ndarray:
         """Points ``(..., 2)`` given in the camera frame, in world coordinates:
         ``v_world = T_world_camera @ v_camera``."""

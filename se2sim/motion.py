@@ -108,6 +108,15 @@ class Command:
         object.__setattr__(self, "frame", Frame.parse(self.frame))
         object.__setattr__(self, "target", Target.parse(self.target))
 
+    @classmethod
+    def _trusted(cls, delta: SE2, frame: Frame, target: Target) -> Command:
+        """Without the checks, for values already validated (e.g. read from a recording)."""
+        cmd = object.__new__(cls)
+        object.__setattr__(cmd, "delta", delta)
+        object.__setattr__(cmd, "frame", frame)
+        object.__setattr__(cmd, "target", target)
+        return cmd
+
 
 @dataclass(frozen=True)
 class Trajectory:

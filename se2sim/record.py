@@ -23,8 +23,10 @@ Entity paths (everything drawn lives under ``/world``, which carries a static
     /plots/command/{x,y,theta}   per command Scalars: the commanded delta
     /plots/contact               per command 1 when the robot touched something
     /plots/reward, /plots/<name> scalars logged with ``log_scalar`` (envs)
-    /exact/pose                  per step AnyValues cos, sin, x, y, time, episode (float64)
-    /exact/command               per command AnyValues cos, sin, x, y, frame, target
+    /exact/step                  per step AnyValues (float64 unless said): cos, sin, x, y
+                                 (T_world_robot), time [s], episode (int); the command that
+                                 led there: d_cos, d_sin, d_x, d_y, frame, target (str),
+                                 contact (0/1); NaN and "" on an episode's reset row
 
 Timelines: ``step`` (sequence, counts rows over the whole recording, episodes included) and
 ``sim_time`` (duration; simulated seconds summed over episodes). The float64 values under
@@ -58,6 +60,7 @@ PROPERTIES = "se2sim"  # recording-property entity holding scenario, config, ver
 RED, GREEN, BLUE = (220, 40, 40), (40, 170, 60), (60, 110, 230)
 GREY, LIGHT, WHITE, GOLD = (130, 130, 130), (170, 170, 170), (235, 235, 235), (240, 180, 20)
 AXIS_LENGTH = 0.15  # [m] length of the drawn frame axes
+NO_COMMAND = np.full(4, np.nan)  # the delta column of a reset row
 
 
 def default_path(name: str, log_dir: str | Path = "logs") -> Path:
@@ -102,7 +105,8 @@ class Recorder:
         self._last_sim_ns = 0
         self._last_xy: tuple[float, float] | None = None
         self._world: World | None = None
-        self._pending_reset: tuple[SE2, SE2, np.ndarray] | None = None
+        self._pending_reset: tuple[SE2, SE2] | None = None
+        self._last_episode = -1
         self._clear_buffers()
         atexit.register(self.close)
 
@@ -122,21 +126,16 @@ class Recorder:
             raise ValueError("a Recorder records one world; make a new Recorder for another")
         # The start row waits for the episode's first step: a reset that is followed by
         # another reset (World's constructor resets, then the user does) leaves no episode.
-        self._pending_reset = (world.pose, world.obstacle_poses(), self._visible(world))
+        self._pending_reset = (world.pose, world.obstacle_poses())
 
     def _start_episode(self) -> None:
         assert self._pending_reset is not None
-        pose, obstacles, visible = self._pending_reset
+        pose, obstacles = self._pending_reset
         self._pending_reset = None
         if self._row >= 0:
             self._time_offset += self._last_time
         self._episode += 1
-        self._last_xy = None
-        self._add_row(pose, 0.0, obstacles, visible)
-
-    @staticmethod
-    def _visible(world: World) -> np.ndarray:
-        return world.observe().visible
+        self._add_row(pose, 0.0, obstacles, NO_COMMAND, "", "", False)
 
     def on_step(self, world: World, result: StepResult) -> None:
         """One control step: buffer its pose, command, contact and drawing."""
@@ -144,19 +143,8 @@ class Recorder:
             self._start_episode()
         cmd = world.last_command
         assert cmd is not None
-        self._add_row(result.pose, result.time, result.obstacle_poses, self._visible(world))
-        b = self._cmd
-        b["row"].append(self._row)
-        b["sim_ns"].append(self._last_sim_ns)
-        c, s, x, y = cmd.delta.params.tolist()
-        b["cos"].append(c)
-        b["sin"].append(s)
-        b["x"].append(x)
-        b["y"].append(y)
-        b["theta"].append(cmd.delta.theta)
-        b["frame"].append(cmd.frame.value)
-        b["target"].append(cmd.target.value)
-        b["contact"].append(1.0 if result.contact else 0.0)
+        self._add_row(result.pose, result.time, result.obstacle_poses,
+                      cmd.delta.params, cmd.frame.value, cmd.target.value, result.contact)
         if len(self._rows["row"]) >= self.flush_every:
             self.flush()
 
@@ -198,6 +186,7 @@ class Recorder:
         }
         self.stream.send_property(PROPERTIES, rr.AnyValues(**props))
         self._log_scene(world)
+        self.stream.flush()  # the config and the scene reach the file before any step
 
     def _blueprint(self, world: World) -> rrb.Blueprint:
         w, h = world.config.arena
@@ -266,27 +255,23 @@ class Recorder:
 
     def _clear_buffers(self) -> None:
         self._rows: dict[str, list[Any]] = {k: [] for k in (
-            "row", "sim_ns", "cos", "sin", "x", "y", "theta", "time", "episode", "seg",
-            "visible", "obstacles")}
-        self._cmd: dict[str, list[Any]] = {k: [] for k in (
-            "row", "sim_ns", "cos", "sin", "x", "y", "theta", "frame", "target", "contact")}
+            "row", "sim_ns", "params", "time", "episode", "obstacles", "delta", "frame",
+            "target", "contact")}
         self._scalars: dict[str, tuple[list[int], list[int], list[float]]] = {}
 
-    def _add_row(self, pose: SE2, time: float, obstacles: SE2, visible: np.ndarray) -> None:
-        c, s, x, y = pose.params.tolist()
+    def _add_row(self, pose: SE2, time: float, obstacles: SE2, delta: np.ndarray,
+                 frame: str, target: str, contact: bool) -> None:
+        """Buffer one row; everything derived (θ, drawing, visibility) is computed per flush."""
         sim_ns = round((self._time_offset + time) * 1e9)
-        values = {
-            "row": self._row + 1, "sim_ns": sim_ns, "cos": c, "sin": s, "x": x, "y": y,
-            "theta": pose.theta, "time": time, "episode": self._episode,
-            "seg": (self._last_xy or (x, y), (x, y)),
-            "visible": visible,
-            "obstacles": obstacles.as_xytheta().reshape(-1, 3),
-        }
-        for key, value in values.items():  # appended together: the buffers stay aligned
+        values = (
+            ("row", self._row + 1), ("sim_ns", sim_ns), ("params", pose.params),
+            ("time", time), ("episode", self._episode), ("obstacles", obstacles.params),
+            ("delta", delta), ("frame", frame), ("target", target), ("contact", contact),
+        )
+        for key, value in values:  # appended together: the buffers stay aligned
             self._rows[key].append(value)
         self._row += 1
         self._last_sim_ns = sim_ns
-        self._last_xy = (x, y)
         self._last_time = time
 
     def flush(self) -> None:
@@ -294,54 +279,65 @@ class Recorder:
         if self._world is None or not self._rows["row"]:
             return
         self._send_rows()
-        self._send_commands()
         self._send_scalars()
         self._clear_buffers()
         self.stream.flush()
 
     @staticmethod
-    def _indexes(rows: list[int], sim_ns: list[int]) -> list[rr.TimeColumn]:
+    def _indexes(rows: Any, sim_ns: Any) -> list[rr.TimeColumn]:
         return [rr.TimeColumn("step", sequence=np.asarray(rows, dtype=np.int64)),
                 rr.TimeColumn("sim_time", duration=np.asarray(sim_ns, dtype="timedelta64[ns]"))]
 
     def _send_rows(self) -> None:
+        assert self._world is not None
         r = self._rows
         send = self.stream.send_columns
         idx = self._indexes(r["row"], r["sim_ns"])
-        f64 = {k: np.asarray(r[k], dtype=np.float64) for k in ("cos", "sin", "x", "y", "theta",
-                                                               "time")}
-        send("exact/pose", idx, rr.AnyValues.columns(
-            cos=f64["cos"], sin=f64["sin"], x=f64["x"], y=f64["y"], time=f64["time"],
-            episode=np.asarray(r["episode"], dtype=np.int64)))
-        for k in ("x", "y", "theta"):
-            send(f"plots/pose/{k}", idx, rr.Scalars.columns(scalars=f64[k]))
-        send("world/robot", idx, _transform_columns(f64["x"], f64["y"], f64["theta"]))
-        seg = np.asarray(r["seg"], dtype=np.float64)  # (n, 2 points, 2)
+        params = np.asarray(r["params"], dtype=np.float64)  # (n, 4) cos, sin, x, y
+        delta = np.asarray(r["delta"], dtype=np.float64)  # (n, 4); NaN on reset rows
+        frame = np.asarray(r["frame"], dtype=str)
+        contact = np.asarray(r["contact"], dtype=np.float64)
+        # One entity for all exact values: a file cut by a crash holds whole rows only.
+        send("exact/step", idx, rr.AnyValues.columns(
+            cos=params[:, 0], sin=params[:, 1], x=params[:, 2], y=params[:, 3],
+            time=np.asarray(r["time"], dtype=np.float64),
+            episode=np.asarray(r["episode"], dtype=np.int64),
+            d_cos=delta[:, 0], d_sin=delta[:, 1], d_x=delta[:, 2], d_y=delta[:, 3],
+            frame=frame, target=np.asarray(r["target"], dtype=str), contact=contact))
+        poses = SE2(params)
+        theta = poses.theta
+        x, y = params[:, 2], params[:, 3]
+        for k, values in (("x", x), ("y", y), ("theta", theta)):
+            send(f"plots/pose/{k}", idx, rr.Scalars.columns(scalars=values))
+        send("world/robot", idx, _transform_columns(x, y, theta))
+        xy = params[:, 2:]
+        previous = np.concatenate([[self._last_xy if self._last_xy is not None else xy[0]],
+                                   xy[:-1]])
+        starts = np.asarray(r["episode"]) != np.concatenate(
+            [[self._last_episode], np.asarray(r["episode"])[:-1]])
+        previous[starts] = xy[starts]  # an episode's first segment is a point
+        self._last_xy, self._last_episode = tuple(xy[-1]), r["episode"][-1]
         send("world/trajectory", idx, rr.LineStrips2D.columns(
-            strips=list(seg), colors=[GOLD] * len(seg), radii=[0.01] * len(seg)))
-        vis = np.asarray(r["visible"], dtype=bool)
-        if vis.size:
-            colors = np.where(vis.reshape(-1, 1), np.array(GREEN), np.array(GREY))
+            strips=np.stack([previous, xy], axis=1), colors=[GOLD] * len(xy),
+            radii=[0.01] * len(xy)))
+        world = self._world
+        if len(world.landmarks):
+            visible = world.mount.visible(poses, world.landmarks)  # (n, M)
+            colors = np.where(visible.reshape(-1, 1), np.array(GREEN), np.array(GREY))
             send("world/landmarks", idx, rr.Points2D.columns(
-                colors=colors.astype(np.uint8)).partition([vis.shape[1]] * len(vis)))
-        obs = np.asarray(r["obstacles"], dtype=np.float64)  # (n, k, 3)
-        for i in range(obs.shape[1]):
-            send(f"world/obstacles/movable/{i}", idx,
-                 _transform_columns(obs[:, i, 0], obs[:, i, 1], obs[:, i, 2]))
-
-    def _send_commands(self) -> None:
-        b = self._cmd
-        if not b["row"]:
-            return
-        send = self.stream.send_columns
-        idx = self._indexes(b["row"], b["sim_ns"])
-        f64 = {k: np.asarray(b[k], dtype=np.float64) for k in ("cos", "sin", "x", "y", "theta")}
-        send("exact/command", idx, rr.AnyValues.columns(
-            cos=f64["cos"], sin=f64["sin"], x=f64["x"], y=f64["y"],
-            frame=np.asarray(b["frame"]), target=np.asarray(b["target"])))
-        for k in ("x", "y", "theta"):
-            send(f"plots/command/{k}", idx, rr.Scalars.columns(scalars=f64[k]))
-        send("plots/contact", idx, rr.Scalars.columns(scalars=np.asarray(b["contact"])))
+                colors=colors.astype(np.uint8)).partition([visible.shape[1]] * len(visible)))
+        obstacles = np.asarray(r["obstacles"], dtype=np.float64)  # (n, k, 4)
+        for i in range(obstacles.shape[1]):
+            ob = SE2(obstacles[:, i])
+            send(f"world/obstacles/movable/{i}", idx, _transform_columns(ob.x, ob.y, ob.theta))
+        is_cmd = ~np.isnan(delta[:, 0])
+        if is_cmd.any():
+            cmd_idx = self._indexes(np.asarray(r["row"])[is_cmd],
+                                    np.asarray(r["sim_ns"])[is_cmd])
+            deltas = SE2(delta[is_cmd])
+            for k, values in (("x", deltas.x), ("y", deltas.y), ("theta", deltas.theta)):
+                send(f"plots/command/{k}", cmd_idx, rr.Scalars.columns(scalars=values))
+            send("plots/contact", cmd_idx, rr.Scalars.columns(scalars=contact[is_cmd]))
 
     def _send_scalars(self) -> None:
         for name, (rows, sim_ns, values) in self._scalars.items():

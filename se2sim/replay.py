@@ -22,11 +22,16 @@ from typing import Any
 import numpy as np
 
 from se2sim.lie import SE2
-from se2sim.motion import Command, Trajectory
+from se2sim.motion import Command, Frame, Target, Trajectory
 from se2sim.record import PROPERTIES
 from se2sim.world import World, WorldConfig
 
 FRAME_HEADER_BYTES = 16  # an rrd message frame: kind (u64) + payload length (u64)
+STEP_ENTITY = "/exact/step"
+STEP_COLUMNS = ("cos", "sin", "x", "y", "time", "episode", "d_cos", "d_sin", "d_x", "d_y",
+                "frame", "target", "contact")
+_FRAMES = {f.value: f for f in Frame}
+_TARGETS = {t.value: t for t in Target}
 
 
 class RecordingError(ValueError):
@@ -91,13 +96,16 @@ def _chunks(path: Path) -> tuple[list[Any], bool]:
     """All chunks of the file's recording, and whether it had to be cut at a broken tail."""
     import rerun as rr
 
-    def read(p: Path) -> list[Any]:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # "no footer": expected after a crash
-            return list(rr.chunk.RrdReader(p).stream())
+    def read(p: Path) -> tuple[list[Any], bool]:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            chunks = list(rr.chunk.RrdReader(p).stream())
+        # A file a crash left has no footer (rerun warns about it); a closed one has one.
+        no_footer = any("no footer" in str(w.message) for w in caught)
+        return chunks, no_footer
 
     try:
-        return read(path), False
+        return read(path)
     except (RuntimeError, ValueError, OSError) as err:
         message = str(err).splitlines()[0] if str(err) else type(err).__name__
         broken = re.search(r"Message payload \(start (\d+), length \d+\) exceeds file size",
@@ -111,88 +119,77 @@ def _chunks(path: Path) -> tuple[list[Any], bool]:
             shutil.copyfileobj(src, dst, length=cut) if cut > 0 else None
             dst.truncate(max(cut, 0))
         try:
-            return read(head), True
+            return read(head)[0], True
         except (RuntimeError, ValueError, OSError) as err:
             raise RecordingError(
                 f"{path}: truncated and unreadable ({str(err).splitlines()[0]})") from None
 
 
-def _column(table: Any, name: str) -> np.ndarray | None:
-    """First element of each row of a list column, as numpy (nulls → NaN / None)."""
+def _first(column: Any) -> np.ndarray:
+    """First element of each row of a list column, as numpy."""
     import pyarrow.compute as pc
 
-    if name not in table.column_names:
-        return None
-    values = pc.list_element(table.column(name), 0)
-    return values.to_numpy(zero_copy_only=False)
+    return pc.list_element(column, 0).to_numpy(zero_copy_only=False)
 
 
 def load(path: str | Path) -> Recording:
     """Read a recording written by ``se2sim.record.Recorder``."""
-    import rerun as rr
-
     path = Path(path)
     if not path.exists():
         raise RecordingError(f"{path}: no such file")
     if path.stat().st_size == 0:
         raise RecordingError(f"{path}: the file is empty")
     chunks, truncated = _chunks(path)
-    store = rr.chunk.ChunkStore.from_chunks(chunks)
-    props = _properties(store)
+    props: dict[str, str] = {}
+    batches = []
+    for chunk in chunks:
+        if chunk.entity_path == f"/__properties/{PROPERTIES}":
+            rb = chunk.to_record_batch()
+            props.update({name: str(_first(rb.column(name))[0]) for name in rb.schema.names
+                          if not name.startswith("rerun.")})
+        elif chunk.entity_path == STEP_ENTITY:
+            batches.append(chunk.to_record_batch())
     if "config_toml" not in props:
         raise RecordingError(f"{path}: not an se2sim recording (no world config property)")
     config = WorldConfig.from_toml(props["config_toml"])
-    table = store.reader(index="step", contents=["/exact/**", "/plots/contact"]).to_arrow_table()
-    if "/exact/pose:x" not in table.column_names:
+    if not batches:
         raise RecordingError(f"{path}: the recording holds no steps")
-    step = table.column("step").to_numpy()
+    step = np.concatenate([b.column("step").to_numpy() for b in batches])
     order = np.argsort(step, kind="stable")
-    col = {name: _column(table, f"/exact/{name}") for name in (
-        "pose:cos", "pose:sin", "pose:x", "pose:y", "pose:time", "pose:episode",
-        "command:cos", "command:sin", "command:x", "command:y", "command:frame",
-        "command:target")}
-    col["contact"] = _column(table, "/plots/contact:Scalars:scalars")
-    col = {k: (v[order] if v is not None else None) for k, v in col.items()}
-    return Recording(path, *_episodes(col), config, props, truncated)
+    columns = {name: np.concatenate([_first(b.column(name)) for b in batches])[order]
+               for name in STEP_COLUMNS}
+    try:
+        episodes, contacts = _episodes(columns)
+    except RecordingError as err:
+        raise RecordingError(f"{path}: {err}") from None
+    return Recording(path, episodes, contacts, config, props, truncated)
 
 
-def _properties(store: Any) -> dict[str, str]:
-    table = store.reader(index=None, contents="/__properties/**").to_arrow_table()
-    prefix = f"property:{PROPERTIES}:"
-    props = {}
-    for name in table.column_names:
-        if name.startswith(prefix) and table.num_rows:
-            value = _column(table, name)
-            if value is not None and value[0] is not None:
-                props[name[len(prefix):]] = str(value[0])
-    return props
-
-
-def _episodes(col: dict[str, Any]) -> tuple[tuple[Trajectory, ...], tuple[np.ndarray, ...]]:
-    """Split the rows (one per recorded pose, sorted by step) into episodes."""
-    f64 = {k: np.asarray(v, dtype=np.float64) for k, v in col.items()
-           if v is not None and k not in ("command:frame", "command:target")}
-    pose = np.stack([f64[f"pose:{k}"] for k in ("cos", "sin", "x", "y")], axis=-1)
-    if np.isnan(pose).any():
-        raise RecordingError("the recording has steps without a pose")
-    n = len(pose)
-    is_cmd = ~np.isnan(f64["command:x"]) if "command:x" in f64 else np.zeros(n, dtype=bool)
-    cmd_params = np.stack([f64[f"command:{k}"] for k in ("cos", "sin", "x", "y")], axis=-1) \
-        if is_cmd.any() else np.zeros((n, 4))
-    contact = f64["contact"] > 0.5 if "contact" in f64 else np.zeros(n, dtype=bool)
-    episode = f64["pose:episode"].astype(np.int64)
+def _episodes(col: dict[str, np.ndarray]) -> tuple[tuple[Trajectory, ...],
+                                                    tuple[np.ndarray, ...]]:
+    """Split the rows (sorted by step) into episodes of a reset row and command rows."""
+    pose = SE2(np.stack([col[k] for k in ("cos", "sin", "x", "y")], axis=-1).astype(float))
+    delta = np.stack([col[k] for k in ("d_cos", "d_sin", "d_x", "d_y")], axis=-1).astype(float)
+    is_cmd = ~np.isnan(delta[:, 0])
+    time = col["time"].astype(np.float64)
+    contact = col["contact"].astype(np.float64) > 0.5
+    episode = col["episode"].astype(np.int64)
+    frames = [_FRAMES[f] if f else None for f in col["frame"].tolist()]
+    targets = [_TARGETS[t] if t else None for t in col["target"].tolist()]
+    rows_of = np.split(np.arange(len(episode)), np.flatnonzero(np.diff(episode)) + 1)
     episodes, contacts = [], []
-    for e in np.unique(episode):
-        rows = np.flatnonzero(episode == e)
+    for rows in rows_of:
         if is_cmd[rows[0]] or not is_cmd[rows[1:]].all():
-            raise RecordingError(f"episode {e}: expected a reset row followed by command rows")
+            raise RecordingError(f"episode {episode[rows[0]]}: expected a reset row followed "
+                                 "by command rows")
+        cmd_rows = rows[1:]
+        deltas = SE2(delta[cmd_rows]) if len(cmd_rows) else None
         commands = tuple(
-            Command(SE2(cmd_params[r]), str(col["command:frame"][r]),
-                    str(col["command:target"][r]))
-            for r in rows[1:]
+            Command._trusted(deltas[i], frames[r], targets[r])  # type: ignore[index]
+            for i, r in enumerate(cmd_rows)
         )
-        episodes.append(Trajectory(SE2(pose[rows]), f64["pose:time"][rows], commands))
-        contacts.append(contact[rows[1:]])
+        episodes.append(Trajectory(pose[rows], time[rows], commands))
+        contacts.append(contact[cmd_rows])
     return tuple(episodes), tuple(contacts)
 
 
@@ -200,13 +197,16 @@ def _episodes(col: dict[str, Any]) -> tuple[tuple[Trajectory, ...], tuple[np.nda
 def check(source: str | Path | Recording) -> CheckReport:
     """Re-simulate a recording in a world rebuilt from its config; compare every pose."""
     rec = source if isinstance(source, Recording) else load(source)
-    world = World(rec.config)
     matched = 0
+    world: World | None = None
     for e, traj in enumerate(rec.episodes):
         start = traj.poses[0]
         try:
-            world.reset(start)
-        except ValueError:
+            if world is None:
+                world = World(rec.config, start=start)
+            else:
+                world.reset(start)
+        except ValueError:  # the start pose overlaps something in this config
             return CheckReport(rec.path, matched, (e, 0), float("inf"))
         for k, cmd in enumerate(traj.commands, start=1):
             pose = world.step(cmd.delta, cmd.frame, cmd.target).pose
@@ -257,7 +257,8 @@ def export(rec: Recording, out: str | Path) -> Path:
         with out.open("w", encoding="utf-8") as f:
             f.write(",".join(names) + "\n")
             for r in rows:
-                f.write(",".join(repr(v) if isinstance(v, float) else str(v) for v in r) + "\n")
+                f.write(",".join(repr(float(v)) if isinstance(v, float) else str(v)
+                                 for v in r) + "\n")
     else:
         raise ValueError(f"export file must end in .csv or .npz, got {out.name!r}")
     return out

@@ -153,7 +153,7 @@ def test_mount_validation() -> None:
         CameraMount(max_range=math.inf)
     with pytest.raises(ValueError, match="T_robot_camera must be a single SE2"):
         CameraMount(SE2.identity(shape=(2,)))
-    with pytest.raises(ValueError, match="camera.x must be a finite number, got nan"):
+    with pytest.raises(ValueError, match=r"camera\.x must be a finite number, got nan"):
         CameraConfig(x=math.nan)
     with pytest.raises(ValueError, match="fov must be"):
         CameraConfig(fov=-1.0)

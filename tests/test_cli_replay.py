@@ -149,8 +149,6 @@ def expected_columns(episodes) -> dict[str, list]:
     return cols
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="se2sim bug: export() writes numpy "
-                   "floats with repr(), i.e. 'np.float64(0.1)', into the CSV")
 def test_export_csv_matches_the_recording(capsys, good, tmp_path):
     path, episodes = good
     out_csv = tmp_path / "out.csv"

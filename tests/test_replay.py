@@ -200,9 +200,6 @@ def test_check_reports_step_zero_when_the_start_pose_is_blocked(tmp_path):
     assert report.steps == 0
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="se2sim bug: check() builds "
-                   "World(config), whose constructor resets at the origin, so a config with "
-                   "the origin blocked raises ValueError even if the recording starts elsewhere")
 def test_check_of_a_world_whose_origin_is_blocked(tmp_path):
     start = SE2.from_xytheta(1.0, -0.5, -0.3)
     cmds = commands(10, seed=8, free=True)
@@ -283,10 +280,9 @@ def flushed(tmp_path_factory):
     path = tmp_path_factory.mktemp("cut") / "flushed.rrd"
     poses, _ = record(path, commands(35, seed=5, free=True), flush_every=10)
     msgs = messages(path)
-    pose_msgs = [i for i, (_, _, e) in enumerate(msgs) if e == "/exact/pose"]
-    cmd_msgs = [i for i, (_, _, e) in enumerate(msgs) if e == "/exact/command"]
-    assert len(pose_msgs) == len(cmd_msgs) == 4
-    return path, poses, msgs, pose_msgs, cmd_msgs
+    step_msgs = [i for i, (_, _, e) in enumerate(msgs) if e == "/exact/step"]
+    assert len(step_msgs) == 4
+    return path, poses, msgs, step_msgs
 
 
 def cut(src: Path, dst: Path, at: int) -> Path:
@@ -303,7 +299,7 @@ def load_cut(flushed, tmp_path, at):
 
 @pytest.mark.parametrize("where", ["file header", "blueprint"])
 def test_file_cut_before_any_step_raises_a_one_line_error(flushed, tmp_path, where):
-    path, _, msgs, _, _ = flushed
+    path, _, msgs, _ = flushed
     at = 6 if where == "file header" else (msgs[3][0] + msgs[3][1]) // 2
     with pytest.raises(replay.RecordingError) as info:
         replay.load(cut(path, tmp_path / "cut.rrd", at))
@@ -311,8 +307,8 @@ def test_file_cut_before_any_step_raises_a_one_line_error(flushed, tmp_path, whe
 
 
 def test_file_cut_in_a_message_after_a_whole_flush_loads_its_steps(flushed, tmp_path):
-    _, _, msgs, _, cmd_msgs = flushed
-    start, end, _ = msgs[cmd_msgs[2] + 1]  # the message after the third flush's commands
+    _, _, msgs, step_msgs = flushed
+    start, end, _ = msgs[step_msgs[2] + 1]  # the message after the third flush's steps
     rec = load_cut(flushed, tmp_path, (start + end) // 2)
     assert rec.steps == 29
     assert rec.truncated
@@ -326,40 +322,25 @@ def test_file_cut_in_the_footer_loads_every_step(flushed, tmp_path):
     assert rec.truncated
 
 
-@pytest.mark.xfail(strict=True, raises=replay.RecordingError,
-                   reason="se2sim bug: a cut between a flush's /exact/pose and "
-                   "/exact/command chunks makes load() refuse the whole file")
-@pytest.mark.parametrize("where", ["mid-message", "at the command message"])
-def test_file_cut_between_poses_and_commands_loads_the_earlier_steps(flushed, tmp_path,
-                                                                     where):
-    _, _, msgs, pose_msgs, cmd_msgs = flushed
-    if where == "mid-message":
-        start, end, _ = msgs[pose_msgs[2] + 1]
-        at = (start + end) // 2
-    else:
-        at = msgs[cmd_msgs[2]][0]
-    rec = load_cut(flushed, tmp_path, at)
+@pytest.mark.parametrize("where", ["mid-message", "at the message"])
+def test_file_cut_in_a_flush_loads_the_earlier_flushes(flushed, tmp_path, where):
+    """A flush's exact values are one message: a cut inside or at it drops it whole."""
+    _, _, msgs, step_msgs = flushed
+    start, end, _ = msgs[step_msgs[2]]
+    rec = load_cut(flushed, tmp_path, (start + end) // 2 if where == "mid-message" else start)
     assert rec.steps == 19
-    if where == "mid-message":  # (a cut at a boundary: see the truncated-flag test below)
-        assert rec.truncated
+    assert rec.truncated
 
 
-@pytest.mark.xfail(strict=True, raises=replay.RecordingError,
-                   reason="se2sim bug: the first flush's steps precede the "
-                   "config property in the file, so a cut between them loses all steps")
-def test_file_cut_before_the_config_property_loads_the_first_flush(flushed, tmp_path):
-    _, _, msgs, _, _ = flushed
+def test_the_config_property_precedes_every_step(flushed):
+    _, _, msgs, step_msgs = flushed
     props = next(i for i, (_, _, e) in enumerate(msgs) if e == "/__properties/se2sim")
-    rec = load_cut(flushed, tmp_path, msgs[props][0])
-    assert rec.steps == 9
+    assert props < step_msgs[0]
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="se2sim bug: Recording.truncated is False for a file "
-                   "cut at (or within the 16-byte header of) a message, e.g. after SIGKILL")
 @pytest.mark.parametrize("offset", [0, 8])
 def test_file_cut_at_a_message_boundary_is_marked_truncated(flushed, tmp_path, offset):
-    _, _, msgs, pose_msgs, _ = flushed
-    rec = load_cut(flushed, tmp_path, msgs[pose_msgs[2]][0] + offset)
+    _, _, msgs, step_msgs = flushed
+    rec = load_cut(flushed, tmp_path, msgs[step_msgs[2]][0] + offset)
     assert rec.steps == 19
     assert rec.truncated

@@ -78,7 +78,8 @@ class World:
     """
 
     def __init__(self, config: WorldConfig | None = None,
-                 recorder: StepObserver | None = None) -> None:
+                 recorder: StepObserver | None = None, start: SE2 | None = None) -> None:
+        """``start``: the first pose (default: the origin), as with ``reset(start)``."""
         self.config = config if config is not None else WorldConfig()
         self.mount = self.config.camera.mount()
         self.landmarks = np.array(self.config.landmarks, dtype=np.float64).reshape(-1, 2)
@@ -92,7 +93,7 @@ class World:
         self._pose = SE2.identity()
         self.step_count = 0
         self.time = 0.0
-        self.reset()
+        self.reset(start)
 
     # -- state ----------------------------------------------------------------------------
     @property
