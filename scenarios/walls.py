@@ -117,7 +117,7 @@ def figure(run: Run, config: WorldConfig, path: Path) -> Path:
                       linestyle="none", label="contact began"),
                Line2D([], [], color="tab:blue", linewidth=6, alpha=0.35, label="movable"),
                Line2D([], [], color="0.55", linewidth=6, alpha=0.35, label="fixed")]
-    ax.legend(handles=handles, loc="center", fontsize=9, framealpha=0.9)
+    ax.legend(handles=handles, loc="upper center", fontsize=9, framealpha=0.9)
 
     steps = np.arange(len(run.physical.poses))
     dev = np.hypot(*(run.physical.poses.translation - run.exact.poses.translation).T)

@@ -247,3 +247,31 @@ def draw_motion(ax: Axes, trajectory: Trajectory, T_robot_camera: SE2 | None = N
               for k, cmd in enumerate(trajectory.commands)]
     if pieces:
         draw_path(ax, np.concatenate(pieces), **path_style)
+
+
+def recording_figure(recording: Any, path: str | Path, *, max_frames: int = 60) -> Path:
+    """The trajectory of every episode of a ``replay.Recording`` in its world (movable
+    obstacles drawn at their start: the exact record keeps the robot only), with frames as
+    in the lecture figures (at most ``max_frames`` per episode, evenly spaced), contact steps
+    circled; saved to ``path``."""
+    config = recording.config
+    fig, (ax,) = new_figure(1, panel_size=(7.0, 7.0))
+    w, h = config.arena
+    t = config.wall_thickness if config.walls else 0.0
+    setup_axes(ax, (-0.5 * w - t, 0.5 * w + t), (-0.5 * h - t, 0.5 * h + t),
+               title=f"{recording.properties.get('scenario', recording.path.name)}: "
+                     f"{recording.steps} steps", margin=0.05)
+    draw_world(ax, config, landmarks=True)
+    draw_frame(ax, SE2.identity(), 0.2, "{S}", ("darkred", "darkgreen"), width=2.2)
+    for e, (traj, contact) in enumerate(zip(recording.episodes, recording.contacts,
+                                            strict=True)):
+        draw_path(ax, traj.poses, color=f"C{e % 10}", label=f"episode {e}")
+        every = max(1, math.ceil(len(traj.poses) / max_frames))
+        draw_frame(ax, traj.poses[::every], 0.08, width=1.0, head=6.0)
+        hits = traj.poses[1:][contact] if contact.any() else None
+        if hits is not None:
+            xy = hits.translation.reshape(-1, 2)
+            ax.scatter(xy[:, 0], xy[:, 1], s=60, facecolors="none", edgecolors="crimson",
+                       zorder=4, label="contact" if e == 0 else None)
+    ax.legend(loc="upper right", fontsize=8)
+    return save(fig, path)

@@ -199,6 +199,20 @@ def test_export_with_an_unknown_suffix_is_a_one_line_error(capsys, good, tmp_pat
 
 
 # -- broken files ---------------------------------------------------------------------------
+def test_plot_draws_the_recorded_trajectory(capsys, good, tmp_path):
+    out = tmp_path / "trajectory.png"
+    code, stdout, _ = run(capsys, str(good[0]), "--plot", str(out))
+    assert code == 0 and f"plotted {out}" in stdout
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
+
+
+def test_view_without_a_display_says_how_to_view(capsys, good, monkeypatch):
+    for name in ("DISPLAY", "WAYLAND_DISPLAY"):
+        monkeypatch.delenv(name, raising=False)
+    code, stdout, _ = run(capsys, str(good[0]), "--view")
+    assert code == 0 and f"rerun {good[0]}" in stdout and "no display" in stdout
+
+
 def frames(data: bytes) -> list[tuple[int, int, int]]:
     """``(start, end, kind)`` of each rrd message after the 12-byte file header, up to the
     end-of-stream marker (kind 0) that precedes the footer."""
