@@ -4,18 +4,22 @@ One run measures and prints, for the default ``WorldConfig`` (4 m arena, walls, 
 two movable obstacles):
 
 1. **world**: µs per ``World.step`` over a realistic command stream, and control steps per
-   second. The stream comes from a small waypoint controller (recorded once, then replayed
-   open loop; the world is deterministic, so every replay is the same run): it patrols a 1 m
-   circle about the origin in free space, mixing body / aligned / world frames and camera
-   targets, and every so often aims at a wall, the static circle or the movable box, so that
-   some steps have contact. The fraction of contact steps and the mean substeps per step are
+   second; once as configured by default (steps that provably touch nothing skip the
+   physics: ``WorldConfig.skip_free_steps``) and once with the physics run every step. The
+   stream comes from a small waypoint controller (recorded once, then replayed open loop;
+   the world is deterministic, so every replay is the same run): it patrols a 1 m circle
+   about the origin in free space, mixing body / aligned / world frames and camera targets,
+   and every so often aims at a wall, the static circle or the movable box, so that some
+   steps have contact. The fraction of contact steps and the mean substeps per step are
    printed.
 2. **floor**: the physics alone. A fresh scene of the same config, stepped by calling
    ``world.space.step(h)`` directly, with the same ``h`` and the same number of substeps as
-   the world used for each control step. Before each control step (outside the timed part),
-   the robot and the movable obstacles are put where the world had them at that step's start,
-   and the robot is given the step's mean velocity (commanded − start) / dt, so the floor
-   meets the same walls and obstacles and has about the same contacts to solve.
+   the world needs for each control step when it simulates it (also for the steps the
+   default world skips: the floor is what simulating this motion at this resolution costs).
+   Before each control step (outside the timed part), the robot and the movable obstacles
+   are put where the world had them at that step's start, and the robot is given the step's
+   mean velocity (commanded − start) / dt, so the floor meets the same walls and obstacles
+   and has about the same contacts to solve.
 
    What is "physics only": the robot's ``velocity_func`` is pymunk's own C default
    (``pymunk.Body.update_velocity``; with zero gravity and no damping it keeps the velocity),
@@ -159,6 +163,11 @@ def record(config: WorldConfig, cmds: list[Command]) -> list[StepRecord]:
     return out
 
 
+def count_skipped(config: WorldConfig, cmds: list[Command]) -> int:
+    world = World(config)
+    return sum(world.step(*cmd).substeps == 0 for cmd in cmds)
+
+
 # -- timing ----------------------------------------------------------------------------------
 def time_world(config: WorldConfig, cmds: list[Command]) -> float:
     """Seconds for one replay of the stream (a fresh episode: ``reset`` is not timed)."""
@@ -251,9 +260,10 @@ def main(argv: list[str] | None = None) -> None:
     n = args.steps or (150 if args.quick else 400)
     repeats = args.repeats or (3 if args.quick else 7)
 
-    config = WorldConfig()
+    config = WorldConfig()  # skip_free_steps on, as by default
+    physics = config.replace(skip_free_steps=False)  # the physics runs every step
     cmds = make_stream(config, n)
-    records = record(config, cmds)
+    records = record(physics, cmds)  # the substeps each step needs when simulated
     substeps = sum(r.substeps for r in records)
     contact = sum(r.contact for r in records)
 
@@ -266,15 +276,19 @@ def main(argv: list[str] | None = None) -> None:
 
     times = interleaved({
         "world": lambda: time_world(config, cmds),
+        "world_physics": lambda: time_world(physics, cmds),
         "floor": lambda: time_floor(config, records, pymunk.Body.update_velocity),
         "noop": lambda: time_floor(config, records, _noop),
     }, repeats)
-    world_us, floor_us, noop_us = (statistics.median(times[k]) / n * 1e6
-                                   for k in ("world", "floor", "noop"))
+    world_us, physics_us, floor_us, noop_us = (
+        statistics.median(times[k]) / n * 1e6 for k in ("world", "world_physics", "floor",
+                                                        "noop"))
     per_sub = n / substeps
 
+    skipped = count_skipped(config, cmds)
     rows = [
         ("world (World.step)", world_us),
+        ("world, no skipping", physics_us),
         ("floor (bare space.step)", floor_us),
         ("floor + noop callback", noop_us),
     ]
@@ -283,12 +297,15 @@ def main(argv: list[str] | None = None) -> None:
         print(f"{name:26s} {us:10.1f} {us * per_sub:11.2f} {1e6 / us:10.0f}")
     ratios = [a / b for a, b in zip(times["world"], times["floor"], strict=True)]
     ratio = statistics.median(ratios)
+    physics_ratio = statistics.median(
+        a / b for a, b in zip(times["world_physics"], times["floor"], strict=True))
     print()
+    print(f"the world skipped the physics of {skipped} of {n} steps (nothing within reach)")
     print(f"ratio world / floor: {ratio:.2f} (median of per-round ratios, "
           f"range {min(ratios):.2f}-{max(ratios):.2f})")
-    print(f"  (Python overhead {world_us - floor_us:.1f} µs/step "
-          f"= {ratio - 1:.2f}× the physics; of it, callback dispatch alone "
-          f"{noop_us - floor_us:.1f} µs/step)")
+    print(f"ratio world without skipping / floor: {physics_ratio:.2f} (Python overhead "
+          f"{physics_us - floor_us:.1f} µs/step = {physics_ratio - 1:.2f}× the physics; of "
+          f"it, callback dispatch alone {noop_us - floor_us:.1f} µs/step)")
     met = "met" if ratio <= GOAL_RATIO else "NOT met"
     print(f"goal: overhead ≤ 1× physics, i.e. ratio ≤ {GOAL_RATIO:g}: {met}")
     print(f"control steps per second: {1e6 / world_us:.0f} "

@@ -156,7 +156,9 @@ class WorldConfig:
     control step (at least; more are used when a command moves fast, so that no point of the
     robot moves more than ``max_substep_motion`` [m] per substep); ``collision_slop``: allowed
     overlap [m]; ``max_delta_translation`` [m] and ``max_delta_rotation`` [rad]: the largest
-    delta one step accepts.
+    delta one step accepts; ``skip_free_steps``: a step that provably touches nothing (no
+    shape within its reach, every movable obstacle at rest) skips the physics and lands on
+    the analytic target, which is where the simulated step ends too.
     """
 
     arena: tuple[float, float] = (4.0, 4.0)
@@ -173,6 +175,7 @@ class WorldConfig:
     max_delta_translation: float = 0.5
     max_delta_rotation: float = math.pi / 2
     solver_iterations: int = 20
+    skip_free_steps: bool = True
 
     def __post_init__(self) -> None:
         _coerce_fields(self, "config")

@@ -132,8 +132,11 @@ class Scene:
         """Poses ``(k,)`` of the movable obstacles, in config order."""
         if not self.movable:
             return SE2.identity(shape=(0,))
-        xyt = np.array([(b.position.x, b.position.y, b.angle) for b, _ in self.movable])
-        return SE2.from_xytheta(xyt[:, 0], xyt[:, 1], xyt[:, 2])
+        bodies = [body for body, _ in self.movable]
+        # pymunk keeps (cos, sin) of each body: taken as they are, no trigonometry
+        rot = np.array([complex(*b.rotation_vector) for b in bodies])
+        trans = np.array([complex(*b.position) for b in bodies])
+        return SE2._make(rot, trans)
 
     def place(self, body: pymunk.Body, x: float, y: float, angle: float) -> None:
         body.position = (x, y)

@@ -16,6 +16,9 @@ How a control step works (``World.step``):
    and integrate that push (pymunk moves bodies at the start of a step).
 4. No contact during the step: the pose is snapped to the analytic target, so free-space
    motion equals the group result bit for bit. Contact: the pose is read back from pymunk.
+5. A step that provably touches nothing — no shape within the reach of its path and every
+   movable obstacle at rest — skips 1–3 (``config.skip_free_steps``): it would end on the
+   analytic target anyway. ``StepResult.substeps`` is then 0.
 
 Time per control step is exactly ``config.dt``, split into ``n + 2`` equal substeps.
 """
@@ -151,26 +154,26 @@ class World:
 
     # -- stepping -------------------------------------------------------------------------
     def check_delta(self, delta: SE2) -> None:
-        """``ValueError`` unless ``delta`` is one finite pose within the per-step limits."""
+        """``ValueError`` unless ``delta`` is one finite rigid motion within the per-step
+        limits."""
         if not isinstance(delta, SE2) or delta.shape != ():
             raise ValueError(f"delta must be a single SE2 pose, got {delta!r}")
-        if not (math.isfinite(delta.x) and math.isfinite(delta.y) and math.isfinite(delta.theta)):
+        c, s, x, y = delta.params.tolist()
+        if not all(map(math.isfinite, (c, s, x, y))):
             raise ValueError(f"delta must be finite, got {delta}")
-        norm_error = abs(abs(delta.rotation.params @ (1.0, 1j)) - 1.0)
+        norm_error = abs(math.hypot(c, s) - 1.0)
         if norm_error > 1e-9:
             raise ValueError(f"delta's rotation is not unit: ||R| − 1| = {norm_error:.1e} > 1e-9"
                              " (use delta.normalized())")
-        dist = math.hypot(delta.x, delta.y)
-        if dist > self.config.max_delta_translation:
-            raise ValueError(
-                f"delta translation {dist:.9g} m exceeds max_delta_translation "
-                f"{self.config.max_delta_translation:.9g} m"
-            )
-        if abs(delta.theta) > self.config.max_delta_rotation:
-            raise ValueError(
-                f"delta rotation {abs(delta.theta):.9g} rad exceeds max_delta_rotation "
-                f"{self.config.max_delta_rotation:.9g} rad"
-            )
+        cfg = self.config
+        dist = math.hypot(x, y)
+        if dist > cfg.max_delta_translation:
+            raise ValueError(f"delta translation {dist:.9g} m exceeds max_delta_translation "
+                             f"{cfg.max_delta_translation:.9g} m")
+        turn = abs(math.atan2(s, c))
+        if turn > cfg.max_delta_rotation:
+            raise ValueError(f"delta rotation {turn:.9g} rad exceeds max_delta_rotation "
+                             f"{cfg.max_delta_rotation:.9g} rad")
 
     def step(self, delta: SE2, frame: Frame | str = Frame.BODY,
              target: Target | str = Target.ROBOT) -> StepResult:
@@ -181,23 +184,14 @@ class World:
         T_start = self._pose
         self.last_command = Command(delta, frame, target)
         commanded = target_pose(T_start, delta, frame, target, self.T_robot_camera)
-        goals = self._substep_goals(T_start, delta, frame, target, commanded)
-        n = len(goals)
-        h = self.config.dt / (n + SETTLE_SUBSTEPS)
+        xi = delta.log()
+        reach = self._reach(T_start, xi, frame, target)
         self._contact.clear()
+        if self.config.skip_free_steps and self._nothing_in_reach(T_start, reach):
+            substeps = 0  # proven contact-free: the physics would end on `commanded` too
+        else:
+            substeps = self._simulate(T_start, delta, xi, frame, target, commanded, reach)
         robot = self._scene.robot
-        robot.activate()
-        space = self._scene.space
-        contact = self._contact
-        for goal in goals + [goals[-1]] * SETTLE_SUBSTEPS:
-            # Settle: two more substeps aiming at the final pose. pymunk moves bodies at the
-            # *start* of a step with the velocities the previous step solved, so the first
-            # one sees the overlap the last chord made and the second one integrates the
-            # push-out.
-            self._goal = goal
-            self._pressed = contact.fixed_normals
-            contact.fixed_normals = []
-            space.step(h)
         if self._contact.touched:
             pos = robot.position
             self._pose = SE2.from_xytheta(pos.x, pos.y, robot.angle)
@@ -215,7 +209,7 @@ class World:
             contact_normal=self._contact.normal.copy(),
             contact_impulse=self._contact.impulse,
             obstacle_poses=self.obstacle_poses(),
-            substeps=n + SETTLE_SUBSTEPS,
+            substeps=substeps,
             step=self.step_count,
             time=self.time,
         )
@@ -223,33 +217,69 @@ class World:
             self.recorder.on_step(self, result)
         return result
 
-    def _substep_goals(self, T_start: SE2, delta: SE2, frame: Frame, target: Target,
-                       commanded: SE2) -> list[tuple[float, float, float]]:
-        """Path poses ``(x, y, unwrapped angle)`` for substeps 1..n; the last is the exact
-        target. Also sets the drive's speed caps (twice the fastest chord).
-
-        ``n`` is bounded up front: along ``Exp(sξ)`` every point of the robot moves at most
-        ``|v| + |ω| (r_robot + r_pivot)`` per unit ``s``, where ``r_pivot`` is how far the
-        robot origin is from the centre the motion turns about (world origin, camera)."""
-        cfg = self.config
-        vx, vy, w = delta.log().tolist()
-        pivot = {Frame.BODY: 0.0, Frame.ALIGNED: 0.0,
-                 Frame.WORLD: math.hypot(T_start.x, T_start.y)}[frame]
+    def _reach(self, T_start: SE2, xi: np.ndarray, frame: Frame, target: Target) -> float:
+        """An upper bound [m] of how far any point of the robot moves along the command's
+        path ``Exp(sξ)``, s in [0, 1]: ``|v| + |ω| (r_robot + r_pivot)``, where ``r_pivot``
+        is how far the robot origin is from the centre the motion turns about (the world
+        origin for world-frame commands, the camera for camera targets)."""
+        vx, vy, w = xi.tolist()
+        pivot = math.hypot(T_start.x, T_start.y) if frame == Frame.WORLD else 0.0
         if target == Target.CAMERA:
             pivot += math.hypot(self.T_robot_camera.x, self.T_robot_camera.y)
-        reach = math.hypot(vx, vy) + abs(w) * (cfg.robot.radius + pivot)
+        return math.hypot(vx, vy) + abs(w) * (self.config.robot.radius + pivot)
+
+    def _nothing_in_reach(self, T_start: SE2, reach: float) -> bool:
+        """Whether the step cannot touch anything: no shape within ``reach`` (+ the footprint
+        and a margin) of the robot, and every movable obstacle at rest (those slower than
+        1e-9 m/s or rad/s are stopped: floor friction holds them)."""
+        scene = self._scene
+        creeping = []
+        for body, _ in scene.movable:
+            v, w = body.velocity, body.angular_velocity
+            if v.length > 1e-9 or abs(w) > 1e-9:
+                return False
+            if v.x or v.y or w:
+                creeping.append(body)
+        d = reach + self.config.robot.radius + self.config.max_substep_motion
+        box = pymunk.BB(T_start.x - d, T_start.y - d, T_start.x + d, T_start.y + d)
+        if any(hit is not scene.robot_shape
+               for hit in scene.space.bb_query(box, pymunk.ShapeFilter())):
+            return False
+        for body in creeping:
+            body.velocity = (0.0, 0.0)
+            body.angular_velocity = 0.0
+        return True
+
+    def _simulate(self, T_start: SE2, delta: SE2, xi: np.ndarray, frame: Frame,
+                  target: Target, commanded: SE2, reach: float) -> int:
+        """Drive the robot through pymunk along the command's path; the substeps used."""
+        cfg = self.config
         n = max(cfg.substeps, math.ceil(reach / cfg.max_substep_motion))
         s = np.arange(1, n + 1, dtype=np.float64) / n
         xyt = path_poses(T_start, delta, s, frame, target, self.T_robot_camera).as_xytheta()
         xyt[-1] = (commanded.x, commanded.y, commanded.theta)
+        w = float(xi[2])
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
-        chord = reach / n  # an upper bound of every point's motion per substep [m]
-        # Turning may run up to twice the command's rate, and at least fast enough to take
-        # back a spin a contact gave (no point of the robot faster than a chord per substep).
+        robot = self._scene.robot
+        angles = robot.angle + w * s  # θ(s) = θ0 + sω exactly, unwrapped
+        goals = list(zip(xyt[:, 0].tolist(), xyt[:, 1].tolist(), angles.tolist(), strict=True))
+        # Speed caps: twice the fastest chord (reach / n bounds every point's motion per
+        # substep); turning at least fast enough to take back a spin a contact gave.
         turn = max(2.0 * abs(w) / n, cfg.max_substep_motion / cfg.robot.radius)
-        self._speed_cap = (2.0 * chord / h, turn / h)
-        angles = self._scene.robot.angle + w * s  # θ(s) = θ0 + sω exactly, unwrapped
-        return list(zip(xyt[:, 0].tolist(), xyt[:, 1].tolist(), angles.tolist(), strict=True))
+        self._speed_cap = (2.0 * reach / n / h, turn / h)
+        robot.activate()
+        space = self._scene.space
+        contact = self._contact
+        for goal in goals + [goals[-1]] * SETTLE_SUBSTEPS:
+            # Settle: two more substeps aiming at the final pose. pymunk moves bodies at the
+            # *start* of a step with the velocities the previous step solved, so the first
+            # one sees the overlap the last chord made and the second one integrates the
+            # push-out.
+            self._goal = goal
+            self._pressed = contact.fixed_normals
+            contact.fixed_normals = []
+            space.step(h)
+        return n + SETTLE_SUBSTEPS
 
     def _drive(self, body: pymunk.Body, gravity: Any, damping: float, dt: float) -> None:
         """Velocity update of the robot: the chord velocity to the current goal, capped."""

@@ -28,8 +28,9 @@ from se2sim.world import Obstacle, World, WorldConfig
 from se2sim.world.sim import ROBOT_TYPE
 
 PI = math.pi
-FREE = WorldConfig(walls=False, obstacles=())  # nothing to touch
-WALLS_ONLY = WorldConfig(obstacles=())  # the default 4 m arena, empty
+# The physics runs every step in these (the skip of provably free steps is tested apart).
+FREE = WorldConfig(walls=False, obstacles=(), skip_free_steps=False)  # nothing to touch
+WALLS_ONLY = WorldConfig(obstacles=(), skip_free_steps=False)  # the default 4 m arena, empty
 FRAMES = ("body", "world", "aligned")
 TARGETS = ("robot", "camera")
 
@@ -92,7 +93,7 @@ class SubstepSpy:
         self.inner(body, gravity, damping, dt)
 
     def take(self) -> SE2:
-        xyt = np.array(self.poses)
+        xyt = np.array(self.poses).reshape(-1, 3)  # empty when the step skipped the physics
         self.poses = []
         return SE2.from_xytheta(xyt[:, 0], xyt[:, 1], xyt[:, 2])
 
@@ -133,6 +134,41 @@ def test_free_space_equals_rollout_bit_for_bit(frame: str, target: str) -> None:
     assert np.array_equal(got[-1], want.poses[-1].as_xytheta())
     assert np.array_equal(got, want.poses.as_xytheta())
     assert world.step_count == N_FREE
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_skipped_free_steps_equal_simulated_ones_bit_for_bit(frame: str) -> None:
+    """Far from everything the world skips the physics; the poses are the same bits."""
+    rng = np.random.default_rng(FRAMES.index(frame) + 40)
+    skip = World(FREE.replace(skip_free_steps=True))
+    sim = World(FREE)
+    for world in (skip, sim):
+        world.reset(SE2.from_xytheta(0.3, -0.2, 0.5))
+    for _ in range(200):
+        d = random_delta(rng, FREE)
+        target = TARGETS[int(rng.integers(0, 2))]
+        a, b = skip.step(d, frame, target), sim.step(d, frame, target)
+        assert a.substeps == 0 and b.substeps > 0
+        assert np.array_equal(a.pose.params, b.pose.params)
+
+
+def test_steps_within_reach_of_a_wall_are_simulated() -> None:
+    world = World(WALLS_ONLY.replace(skip_free_steps=True))
+    world.reset(SE2.from_xytheta(0.0, 0.0, 0.0))
+    substeps = [world.step(SE2.trans_x(0.3)).substeps for _ in range(8)]
+    # From x = 1.5 the footprint (0.18 m radius) can reach x ≤ 1.99: still nothing in reach.
+    assert substeps[:6] == [0] * 6
+    assert all(n > 0 for n in substeps[6:])  # from x = 1.8 the east wall is in reach
+    assert world.pose.x + 0.15 <= 2.0 + 2 * WALLS_ONLY.collision_slop
+
+
+def test_a_sliding_obstacle_keeps_the_physics_on() -> None:
+    world = World(WorldConfig())
+    box = world._scene.movable[0][0]
+    box.velocity = (-1.0, 0.0)  # pushed earlier: still sliding
+    assert world.step(SE2.trans_x(0.01)).substeps > 0
+    x0 = box.position.x
+    assert world.step(SE2.trans_x(0.01)).substeps > 0 and box.position.x < x0
 
 
 def test_free_space_mixed_frames_and_targets() -> None:
