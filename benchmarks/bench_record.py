@@ -75,8 +75,7 @@ CHEAP = WorldConfig(walls=False, obstacles=(), substeps=1)
 class TimedRecorder(Recorder):
     """A Recorder that adds up the time spent in its own methods (ns)."""
 
-    PARTS = ("on_step", "flush", "close", "_visible", "_add_row", "_send_rows",
-             "_send_commands", "_send_scalars")
+    PARTS = ("on_step", "flush", "close", "_add_row", "_send_rows", "_send_scalars")
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         self.spent: dict[str, int] = defaultdict(int)
@@ -152,11 +151,10 @@ def bench_recording(name: str, config: WorldConfig, cmds: list[Command], repeats
     buffering = sp["on_step"] - sp["flush"]
     for label, ns in [
         ("on_step buffering (everything but flush)", buffering),
-        ("  world.observe() for the landmark colours", sp["_visible"]),
-        ("  _add_row (pose row)", sp["_add_row"]),
+        ("  _add_row (one row of references)", sp["_add_row"]),
         ("flush (send_columns + stream.flush)", sp["flush"]),
-        ("  _send_rows (pose, plots, robot, trail, landmarks, obstacles)", sp["_send_rows"]),
-        ("  _send_commands (command, plots, contact)", sp["_send_commands"]),
+        ("  _send_rows (exact, plots, robot, trail, landmarks, obstacles)", sp["_send_rows"]),
+        ("  _send_scalars (log_scalar series)", sp["_send_scalars"]),
         ("close (last flush, finish the file)", sp["close"]),
     ]:
         print(f"    {label:<64} {ns / n / 1e3:7.1f}")
@@ -199,37 +197,14 @@ def bench_load(steps: int, repeats: int, tmp: Path) -> bool:
 
 
 def load_parts(path: Path) -> None:
-    """Time the stages of replay.load (private helpers; skipped if they changed)."""
-    import rerun as rr
-
-    try:
-        t = [time.perf_counter()]
-        chunks, _ = replay._chunks(path)
-        t.append(time.perf_counter())
-        store = rr.chunk.ChunkStore.from_chunks(chunks)
-        props = replay._properties(store)
-        t.append(time.perf_counter())
-        table = store.reader(index="step",
-                             contents=["/exact/**", "/plots/contact"]).to_arrow_table()
-        t.append(time.perf_counter())
-        col = {name: replay._column(table, f"/exact/{name}") for name in (
-            "pose:cos", "pose:sin", "pose:x", "pose:y", "pose:time", "pose:episode",
-            "command:cos", "command:sin", "command:x", "command:y", "command:frame",
-            "command:target")}
-        col["contact"] = replay._column(table, "/plots/contact:Scalars:scalars")
-        order = np.argsort(table.column("step").to_numpy(), kind="stable")
-        col = {k: (v[order] if v is not None else None) for k, v in col.items()}
-        t.append(time.perf_counter())
-        replay._episodes(col)
-        t.append(time.perf_counter())
-    except (AttributeError, KeyError, TypeError) as err:
-        print(f"  (stage timing skipped: replay's internals changed: {err})")
-        return
-    assert "config_toml" in props
-    d = np.diff(t)
-    print(f"  stages: read {len(chunks)} chunks {d[0]:.2f} s | chunk store + properties "
-          f"{d[1]:.2f} s | step query to arrow {d[2]:.2f} s | columns to numpy {d[3]:.2f} s"
-          f" | Trajectory + Command objects {d[4]:.2f} s")
+    """Time the two stages of replay.load: rerun's reader, then se2sim's decoding."""
+    t0 = time.perf_counter()
+    chunks, _ = replay._chunks(path)
+    t1 = time.perf_counter()
+    replay.load(path)
+    t2 = time.perf_counter()
+    print(f"  stages: read {len(chunks)} chunks {t1 - t0:.2f} s | decode columns + build "
+          f"Trajectory / Command objects {(t2 - t1) - (t1 - t0):.2f} s")
 
 
 def profile(label: str, fn: Callable[[], Any], lines: int = 18) -> None:

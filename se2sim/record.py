@@ -2,6 +2,7 @@
 
 A ``Recorder`` watches a ``World`` (``World(config, recorder=rec)``) and buffers every step;
 it sends the buffer to the file in columns (``send_columns``) every ``flush_every`` steps
+or ``flush_seconds`` of wall-clock time, whichever comes first,
 and on close, so that recording costs less than simulating. A run that raises still closes
 the file through the context manager; a killed process leaves what was flushed.
 
@@ -41,6 +42,7 @@ import math
 import re
 import shlex
 import sys
+import time
 import uuid
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -60,7 +62,6 @@ PROPERTIES = "se2sim"  # recording-property entity holding scenario, config, ver
 RED, GREEN, BLUE = (220, 40, 40), (40, 170, 60), (60, 110, 230)
 GREY, LIGHT, WHITE, GOLD = (130, 130, 130), (170, 170, 170), (235, 235, 235), (240, 180, 20)
 AXIS_LENGTH = 0.15  # [m] length of the drawn frame axes
-NO_COMMAND = np.full(4, np.nan)  # the delta column of a reset row
 
 
 def default_path(name: str, log_dir: str | Path = "logs") -> Path:
@@ -80,14 +81,20 @@ class Recorder:
 
     ``name``: scenario name (file name and recording property); ``path``: output file
     (default ``default_path(name, log_dir)``); ``flush_every``: steps buffered before they
-    are sent; ``properties``: extra string properties to store.
+    are sent; ``flush_seconds``: longest wall-clock time a step waits in the buffer (so a
+    crash loses at most that much); ``properties``: extra string properties to store.
     """
 
     def __init__(self, name: str = "run", path: str | Path | None = None, *,
-                 log_dir: str | Path = "logs", flush_every: int = 200,
+                 log_dir: str | Path = "logs", flush_every: int = 1000,
+                 flush_seconds: float = 1.0,
                  properties: dict[str, str] | None = None) -> None:
-        if flush_every < 1:
-            raise ValueError(f"flush_every must be ≥ 1, got {flush_every}")
+        if not isinstance(flush_every, int) or flush_every < 1:
+            raise ValueError(f"flush_every must be an integer ≥ 1, got {flush_every!r}")
+        if not flush_seconds > 0:
+            raise ValueError(f"flush_seconds must be > 0 s, got {flush_seconds!r}")
+        self.flush_seconds = float(flush_seconds)
+        self._flushed_at = time.monotonic()
         self.name = name
         self.path = Path(path) if path is not None else default_path(name, log_dir)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -135,7 +142,7 @@ class Recorder:
         if self._row >= 0:
             self._time_offset += self._last_time
         self._episode += 1
-        self._add_row(pose, 0.0, obstacles, NO_COMMAND, "", "", False)
+        self._add_row(pose, 0.0, obstacles, None, "", "", False)
 
     def on_step(self, world: World, result: StepResult) -> None:
         """One control step: buffer its pose, command, contact and drawing."""
@@ -144,8 +151,9 @@ class Recorder:
         cmd = world.last_command
         assert cmd is not None
         self._add_row(result.pose, result.time, result.obstacle_poses,
-                      cmd.delta.params, cmd.frame.value, cmd.target.value, result.contact)
-        if len(self._rows["row"]) >= self.flush_every:
+                      cmd.delta, cmd.frame.value, cmd.target.value, result.contact)
+        if (len(self._rows["row"]) >= self.flush_every
+                or time.monotonic() - self._flushed_at >= self.flush_seconds):
             self.flush()
 
     # -- extras -----------------------------------------------------------------------------
@@ -255,24 +263,24 @@ class Recorder:
 
     def _clear_buffers(self) -> None:
         self._rows: dict[str, list[Any]] = {k: [] for k in (
-            "row", "sim_ns", "params", "time", "episode", "obstacles", "delta", "frame",
+            "row", "sim_ns", "pose", "time", "episode", "obstacles", "delta", "frame",
             "target", "contact")}
         self._scalars: dict[str, tuple[list[int], list[int], list[float]]] = {}
 
-    def _add_row(self, pose: SE2, time: float, obstacles: SE2, delta: np.ndarray,
+    def _add_row(self, pose: SE2, episode_time: float, obstacles: SE2, delta: SE2 | None,
                  frame: str, target: str, contact: bool) -> None:
         """Buffer one row; everything derived (θ, drawing, visibility) is computed per flush."""
-        sim_ns = round((self._time_offset + time) * 1e9)
+        sim_ns = round((self._time_offset + episode_time) * 1e9)
         values = (
-            ("row", self._row + 1), ("sim_ns", sim_ns), ("params", pose.params),
-            ("time", time), ("episode", self._episode), ("obstacles", obstacles.params),
+            ("row", self._row + 1), ("sim_ns", sim_ns), ("pose", pose),
+            ("time", episode_time), ("episode", self._episode), ("obstacles", obstacles),
             ("delta", delta), ("frame", frame), ("target", target), ("contact", contact),
         )
         for key, value in values:  # appended together: the buffers stay aligned
             self._rows[key].append(value)
         self._row += 1
         self._last_sim_ns = sim_ns
-        self._last_time = time
+        self._last_time = episode_time
 
     def flush(self) -> None:
         """Send the buffered steps to the file now."""
@@ -282,6 +290,7 @@ class Recorder:
         self._send_scalars()
         self._clear_buffers()
         self.stream.flush()
+        self._flushed_at = time.monotonic()
 
     @staticmethod
     def _indexes(rows: Any, sim_ns: Any) -> list[rr.TimeColumn]:
@@ -293,8 +302,12 @@ class Recorder:
         r = self._rows
         send = self.stream.send_columns
         idx = self._indexes(r["row"], r["sim_ns"])
-        params = np.asarray(r["params"], dtype=np.float64)  # (n, 4) cos, sin, x, y
-        delta = np.asarray(r["delta"], dtype=np.float64)  # (n, 4); NaN on reset rows
+        poses = SE2.stack(r["pose"])
+        params = poses.params  # (n, 4) cos, sin, x, y
+        delta = np.full((len(params), 4), np.nan)  # NaN on reset rows
+        is_cmd = np.array([d is not None for d in r["delta"]])
+        if is_cmd.any():
+            delta[is_cmd] = SE2.stack([d for d in r["delta"] if d is not None]).params
         frame = np.asarray(r["frame"], dtype=str)
         contact = np.asarray(r["contact"], dtype=np.float64)
         # One entity for all exact values: a file cut by a crash holds whole rows only.
@@ -304,7 +317,6 @@ class Recorder:
             episode=np.asarray(r["episode"], dtype=np.int64),
             d_cos=delta[:, 0], d_sin=delta[:, 1], d_x=delta[:, 2], d_y=delta[:, 3],
             frame=frame, target=np.asarray(r["target"], dtype=str), contact=contact))
-        poses = SE2(params)
         theta = poses.theta
         x, y = params[:, 2], params[:, 3]
         for k, values in (("x", x), ("y", y), ("theta", theta)):
@@ -326,11 +338,10 @@ class Recorder:
             colors = np.where(visible.reshape(-1, 1), np.array(GREEN), np.array(GREY))
             send("world/landmarks", idx, rr.Points2D.columns(
                 colors=colors.astype(np.uint8)).partition([visible.shape[1]] * len(visible)))
-        obstacles = np.asarray(r["obstacles"], dtype=np.float64)  # (n, k, 4)
-        for i in range(obstacles.shape[1]):
-            ob = SE2(obstacles[:, i])
+        obstacles = SE2.stack(r["obstacles"])  # (n, k)
+        for i in range(obstacles.shape[1] if obstacles.shape[1:] else 0):
+            ob = obstacles[:, i]
             send(f"world/obstacles/movable/{i}", idx, _transform_columns(ob.x, ob.y, ob.theta))
-        is_cmd = ~np.isnan(delta[:, 0])
         if is_cmd.any():
             cmd_idx = self._indexes(np.asarray(r["row"])[is_cmd],
                                     np.asarray(r["sim_ns"])[is_cmd])
