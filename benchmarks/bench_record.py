@@ -189,7 +189,7 @@ def bench_load(steps: int, repeats: int, tmp: Path) -> bool:
         replay.load(path)
         times.append(time.perf_counter() - t0)
     warm = statistics.median(times)
-    print(f"  replay.load, first in this process (imports rerun's query engine): {first:.2f} s")
+    print(f"  replay.load, first in this process (imports included): {first:.2f} s")
     print(f"  replay.load, median of {repeats}: {warm:.2f} s   goal ≤ {LOAD_GOAL_S} s : "
           f"{'met' if warm <= LOAD_GOAL_S else 'MISSED'} ({warm / LOAD_GOAL_S:.1f} × goal)")
     load_parts(path)

@@ -82,7 +82,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     print(replay.summary(rec))
     status = 0
     if args.check:
-        report = replay.check(rec)
+        report = replay.check(rec, progress=rec.steps >= 2000)
         print(report)
         status = 0 if report.ok else 1
     if args.export:

@@ -194,9 +194,21 @@ def _episodes(col: dict[str, np.ndarray]) -> tuple[tuple[Trajectory, ...],
 
 
 # -- checking -------------------------------------------------------------------------------
-def check(source: str | Path | Recording) -> CheckReport:
-    """Re-simulate a recording in a world rebuilt from its config; compare every pose."""
+def check(source: str | Path | Recording, *, progress: bool = False) -> CheckReport:
+    """Re-simulate a recording in a world rebuilt from its config; compare every pose
+    bit for bit. ``progress`` shows a progress bar (on stderr) over the steps."""
+    from tqdm import tqdm
+
     rec = source if isinstance(source, Recording) else load(source)
+    bar = tqdm(total=rec.steps, desc="re-simulating", unit="step", disable=not progress,
+               leave=False)
+    try:
+        return _check(rec, bar)
+    finally:
+        bar.close()
+
+
+def _check(rec: Recording, bar: Any) -> CheckReport:
     matched = 0
     world: World | None = None
     for e, traj in enumerate(rec.episodes):
@@ -215,6 +227,7 @@ def check(source: str | Path | Recording) -> CheckReport:
                 error = float(np.max(np.abs(pose.rminus(want))))
                 return CheckReport(rec.path, matched, (e, k), error)
             matched += 1
+            bar.update()
     return CheckReport(rec.path, matched, None)
 
 

@@ -244,6 +244,11 @@ class SE2:
         of ``|r|`` cancels in ``T @ T⁻¹`` instead of compounding."""
         r = self._rot
         r_inv = r.conjugate() / (r.real * r.real + r.imag * r.imag)
+        if type(r) is complex:  # single pose: skip _make's checks
+            out = object.__new__(SE2)
+            out._rot = r_inv
+            out._trans = -(r_inv * self._trans)
+            return out
         return SE2._make(r_inv, -(r_inv * self._trans))
 
     def log(self) -> np.ndarray:
