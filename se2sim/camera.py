@@ -59,7 +59,7 @@ class CameraMount:
     def observe(self, T_world_robot: SE2, landmarks_world: Any) -> Observation:
         """Landmarks ``(M, 2)`` [m] in the world, as seen from the camera of a robot at
         ``T_world_robot``."""
-        p_world = np.asarray(landmarks_world, dtype=np.float64).reshape(-1, 2)
+        p_world = _landmarks(landmarks_world)
         p_camera = self.camera_pose(T_world_robot).inverse() @ p_world
         distance = np.hypot(p_camera[:, 0], p_camera[:, 1])
         bearing = np.arctan2(p_camera[:, 1], p_camera[:, 0])
@@ -69,7 +69,7 @@ class CameraMount:
     def visible(self, T_world_robot: SE2, landmarks_world: Any) -> np.ndarray:
         """Visibility of landmarks ``(M, 2)`` from robots ``T_world_robot`` of any shape:
         a bool array ``(*T_world_robot.shape, M)`` (broadcasts like ``observe``)."""
-        p_world = np.asarray(landmarks_world, dtype=np.float64).reshape(-1, 2)
+        p_world = _landmarks(landmarks_world)
         T_camera_world = self.camera_pose(T_world_robot).inverse()
         if T_camera_world.shape:
             T_camera_world = T_camera_world[..., None]  # broadcast against the M landmarks
@@ -82,3 +82,15 @@ class CameraMount:
         """Points ``(..., 2)`` given in the camera frame, in world coordinates:
         ``v_world = T_world_camera @ v_camera``."""
         return self.camera_pose(T_world_robot) @ np.asarray(points_camera, dtype=np.float64)
+
+
+def _landmarks(landmarks_world: Any) -> np.ndarray:
+    """Landmarks as a finite ``(M, 2)`` array; ``ValueError`` naming the rule otherwise."""
+    p = np.asarray(landmarks_world, dtype=np.float64)
+    if p.ndim == 1 and p.shape == (2,):
+        p = p[None]
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"landmarks_world must have shape (M, 2), got {p.shape}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("landmarks_world must be finite")
+    return p

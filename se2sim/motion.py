@@ -132,6 +132,8 @@ class Trajectory:
     commands: tuple[Command, ...]
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "times", np.asarray(self.times, dtype=np.float64))
+        object.__setattr__(self, "commands", tuple(self.commands))
         n = len(self.poses)
         if self.times.shape != (n,):
             raise ValueError(f"times must have shape ({n},), got {self.times.shape}")

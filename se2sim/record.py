@@ -44,6 +44,7 @@ import shlex
 import sys
 import time
 import uuid
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -105,6 +106,7 @@ class Recorder:
         self._blueprint_sent = False
         self._scene_logged = False
         self._closed = False
+        self._warned_closed = False
         self._row = -1  # index on the `step` timeline of the last row
         self._episode = -1
         self._time_offset = 0.0  # [s] sim_time of the current episode's start
@@ -127,6 +129,8 @@ class Recorder:
     # -- world observer -------------------------------------------------------------------
     def on_reset(self, world: World) -> None:
         """A new episode: log the scene once, then the start pose as a row."""
+        if self._closed_warning():
+            return
         if self._world is None:
             self._open(world)
         elif world is not self._world:
@@ -146,6 +150,8 @@ class Recorder:
 
     def on_step(self, world: World, result: StepResult) -> None:
         """One control step: buffer its pose, command, contact and drawing."""
+        if self._closed_warning():
+            return
         if self._pending_reset is not None:
             self._start_episode()
         cmd = world.last_command
@@ -366,11 +372,19 @@ class Recorder:
             return
         self._closed = True
         atexit.unregister(self.close)
-        if self._pending_reset is not None:
-            self._start_episode()
+        if self._pending_reset is not None and self._row < 0:
+            self._start_episode()  # a recording of a reset only still holds its start pose
         if self._world is not None:
             self.flush()
         self.stream.disconnect()
+
+    def _closed_warning(self) -> bool:
+        """Whether the recorder is closed (warns once: later steps are not recorded)."""
+        if self._closed and not self._warned_closed:
+            self._warned_closed = True
+            warnings.warn(f"the recorder of {self.path} is closed: later steps are not "
+                          "recorded", RuntimeWarning, stacklevel=3)
+        return self._closed
 
 
 # -- drawing helpers ----------------------------------------------------------------------

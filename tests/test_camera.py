@@ -142,6 +142,15 @@ def test_observe_shapes() -> None:
     assert none.visible.dtype == bool
 
 
+def test_observe_validates_the_landmarks() -> None:
+    mount = CameraMount()
+    with pytest.raises(ValueError, match=r"landmarks_world must have shape \(M, 2\), got \(3,\)"):
+        mount.observe(SE2.identity(), [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="landmarks_world must be finite"):
+        mount.observe(SE2.identity(), [[1.0, math.nan]])
+    assert mount.observe(SE2.identity(), [1.0, 0.0]).visible.tolist() == [True]
+
+
 def test_mount_validation() -> None:
     with pytest.raises(ValueError, match=r"fov must be in \(0, 2π\]"):
         CameraMount(fov=0.0)

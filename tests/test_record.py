@@ -144,6 +144,32 @@ def test_recorder_rejects_a_second_world(tmp_path):
             World(WorldConfig(), recorder=rec)
 
 
+def test_a_trailing_reset_leaves_no_empty_episode(tmp_path):
+    with Recorder(path=tmp_path / "t.rrd") as rec:
+        world = World(WorldConfig(), recorder=rec)
+        world.step(SE2.trans_x(0.1))
+        world.reset(SE2.from_xytheta(0.5, 0.5, 0.0))  # and no step after it
+    assert [len(e) for e in replay.load(tmp_path / "t.rrd").episodes] == [1]
+
+
+def test_a_recording_of_a_reset_only_holds_the_start_pose(tmp_path):
+    start = SE2.from_xytheta(0.2, 0.1, 0.3)
+    with Recorder(path=tmp_path / "r.rrd") as rec:
+        World(WorldConfig(), recorder=rec, start=start)
+    (episode,) = replay.load(tmp_path / "r.rrd").episodes
+    assert len(episode) == 0 and np.array_equal(episode.poses.params, start.params[None])
+
+
+def test_steps_after_close_warn_once_and_are_not_recorded(tmp_path):
+    with Recorder(path=tmp_path / "c.rrd") as rec:
+        world = World(WorldConfig(), recorder=rec)
+        world.step(SE2.trans_x(0.1))
+    with pytest.warns(RuntimeWarning, match="closed: later steps are not recorded"):
+        world.step(SE2.trans_x(0.1))
+    world.step(SE2.trans_x(0.1))  # warned once only (pytest's filter would raise otherwise)
+    assert replay.load(tmp_path / "c.rrd").steps == 1
+
+
 def test_flush_every_must_be_positive(tmp_path):
     with pytest.raises(ValueError, match="flush_every"):
         Recorder(path=tmp_path / "x.rrd", flush_every=0)

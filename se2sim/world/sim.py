@@ -143,6 +143,10 @@ class World:
         if overlap is not None:
             label, depth = overlap
             raise ValueError(f"T_world_robot = {T} overlaps the {label} by {depth:.3g} m")
+        w, h = self.config.arena
+        if self.config.walls and (abs(T.x) > 0.5 * w or abs(T.y) > 0.5 * h):
+            raise ValueError(f"T_world_robot = {T} is outside the {w:g} m × {h:g} m arena "
+                             "(centred on the origin)")
         self._scene = scene
         self._pose = T
         self.step_count = 0

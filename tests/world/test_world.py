@@ -615,6 +615,14 @@ def test_reset_into_something_is_refused(start: tuple[float, float, float], what
     assert_still_usable(world, pose, 1)
 
 
+@pytest.mark.parametrize("start", [(5.0, 5.0, 0.0), (0.0, -3.0, 1.0)])
+def test_reset_outside_the_arena_is_refused(start: tuple[float, float, float]) -> None:
+    world = World()
+    with pytest.raises(ValueError, match=r"is outside the 4 m × 4 m arena"):
+        world.reset(SE2.from_xytheta(*start))
+    assert_still_usable(world, SE2.identity(), 0)
+
+
 def test_failed_reset_leaves_pushed_obstacles_where_they_were() -> None:
     world = World()
     world.reset(SE2.from_xytheta(0.6, -1.2, 0.0))
