@@ -100,8 +100,25 @@ def run(out_dir: Path, *, record: bool = True, seed: int | None = None) -> list[
     out_dir.mkdir(parents=True, exist_ok=True)
     with recorder(NAME, out_dir, record) as rec:
         runs = simulate(rec)
-    png = figure({key: r.physical for key, r in runs.items()}, out_dir / f"{NAME}.png")
+    trajs = {key: r.physical for key, r in runs.items()}
+    print(table(trajs))
+    png = figure(trajs, out_dir / f"{NAME}.png")
     return written(out_dir, NAME, record, png)
+
+
+def table(trajs: dict[str, Trajectory]) -> str:
+    """The poses of both runs side by side, one line per step."""
+    names = {"body": "T·Δ (robot frame)", "world": "Δ·T (reference frame)"}
+    head = (f"{'step':>4}  {'Δ':<10} " + "  ".join(f"{names[k]:<30}" for k in trajs))
+    lines = [head, "-" * len(head)]
+    labels = ["start"] + ["T_x(0.1)"] * 5 + ["T_θ(π/8)"] * 4 + ["T_x(0.1)"] * 5
+    for k, label in enumerate(labels):
+        cells = []
+        for traj in trajs.values():
+            x, y, th = (round(v, 6) + 0.0 for v in traj.poses[k].as_xytheta())  # no "-0.000"
+            cells.append(f"x={x:+.3f} y={y:+.3f} θ={math.degrees(th):+7.2f}°".ljust(30))
+        lines.append(f"{k:>4}  {label:<10} " + "  ".join(cells))
+    return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
