@@ -198,7 +198,7 @@ class Recorder:
             "command_line": shlex.join(sys.argv),
             **self._extra_properties,
         }
-        self.stream.send_property(PROPERTIES, rr.AnyValues(**props))
+        self.stream.send_property(PROPERTIES, rr.AnyValues(**props))  # type: ignore[arg-type]
         self._log_scene(world)
         self.stream.flush()  # the config and the scene reach the file before any step
 
@@ -389,8 +389,10 @@ class Recorder:
 
 # -- drawing helpers ----------------------------------------------------------------------
 def _transform(T: SE2) -> rr.Transform3D:
+    half = 0.5 * T.theta
     return rr.Transform3D(translation=[T.x, T.y, 0.0],
-                          quaternion=[0.0, 0.0, math.sin(0.5 * T.theta), math.cos(0.5 * T.theta)])
+                          quaternion=rr.Quaternion(xyzw=[0.0, 0.0, math.sin(half),
+                                                         math.cos(half)]))
 
 
 def _transform_columns(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> Any:

@@ -264,8 +264,9 @@ def export(rec: Recording, out: str | Path) -> Path:
     names = ("episode", "step", "time", "x", "y", "theta", "dx", "dy", "dtheta", "frame",
              "target", "contact")
     if out.suffix == ".npz":
-        cols = list(zip(*rows, strict=True)) if rows else [[] for _ in names]
-        np.savez(out, **{n: np.asarray(c) for n, c in zip(names, cols, strict=True)})
+        cols: list[Any] = list(zip(*rows, strict=True)) if rows else [[] for _ in names]
+        arrays = {n: np.asarray(c) for n, c in zip(names, cols, strict=True)}
+        np.savez(out, **arrays)  # type: ignore[arg-type]
     elif out.suffix == ".csv":
         with out.open("w", encoding="utf-8") as f:
             f.write(",".join(names) + "\n")

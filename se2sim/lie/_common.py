@@ -93,9 +93,9 @@ def half_angle_terms(theta: Any) -> tuple[Scalar, Any]:
         half = np.cos(a) + 1j * sin_a
         sinc = np.divide(sin_a, a, out=np.ones_like(a), where=a != 0.0)
         return half, sinc
-    a = 0.5 * theta
-    sin_a = math.sin(a)
-    return complex(math.cos(a), sin_a), (sin_a / a if a != 0.0 else 1.0)
+    h = 0.5 * theta
+    sin_h = math.sin(h)
+    return complex(math.cos(h), sin_h), (sin_h / h if h != 0.0 else 1.0)
 
 
 def points_to_complex(name: str, points: Any) -> tuple[Scalar, bool]:

@@ -144,10 +144,9 @@ class SE2:
             return out
         arr = np.ascontiguousarray(c.as_float_array("xi", arr))  # for the complex view below
         c.check_shape("xi", arr, (3,))
-        w = arr[..., 2]
-        half, sinc = c.half_angle_terms(w)
+        halves, sincs = c.half_angle_terms(arr[..., 2])
         v = arr[..., :2].view(np.complex128)[..., 0]
-        return cls._make(half * half, v * half * sinc)
+        return cls._make(halves * halves, v * halves * sincs)
 
     @classmethod
     def stack(cls, poses: Sequence[SE2], axis: int = 0) -> SE2:
@@ -334,9 +333,10 @@ class SE2:
         return len(self._rot)
 
     def __getitem__(self, index: Any) -> SE2:
-        if not isinstance(self._rot, np.ndarray):
+        rot, trans = self._rot, self._trans
+        if not (isinstance(rot, np.ndarray) and isinstance(trans, np.ndarray)):
             raise TypeError("a single SE2 (shape ()) cannot be indexed")
-        return SE2._make(self._rot[index], self._trans[index])
+        return SE2._make(rot[index], trans[index])
 
     def __iter__(self) -> Iterator[SE2]:
         for i in range(len(self)):
