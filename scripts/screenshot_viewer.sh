@@ -8,12 +8,14 @@ rrd=${1:?usage: $0 RECORDING.rrd OUT.png [WIDTHxHEIGHT]}
 out=${2:?usage: $0 RECORDING.rrd OUT.png [WIDTHxHEIGHT]}
 size=${3:-1600x900}
 rerun_bin=$(command -v rerun || echo "$(dirname "$0")/../.venv/bin/rerun")
-display=:97
-Xvfb "$display" -screen 0 1920x1080x24 >/dev/null 2>&1 &
+fifo=$(mktemp -u) && mkfifo "$fifo"
+Xvfb -displayfd 3 -screen 0 1920x1080x24 3>"$fifo" >/dev/null 2>&1 &  # picks a free display
 xvfb_pid=$!
-trap 'kill $xvfb_pid 2>/dev/null || true' EXIT
-sleep 1
+trap 'kill $xvfb_pid 2>/dev/null || true; rm -f "$fifo"' EXIT
+read -r number <"$fifo"
+display=":$number"
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
 DISPLAY=$display timeout 180 "$rerun_bin" --screenshot-to "$out" --window-size "$size" "$rrd" \
-  >/dev/null 2>&1
+  >/dev/null 2>&1 || { echo "rerun could not take the screenshot" >&2; exit 1; }
+[ -s "$out" ] || { echo "no screenshot was written" >&2; exit 1; }
 echo "wrote $out"

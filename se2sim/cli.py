@@ -61,15 +61,30 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.name not in found:
         names = ", ".join(sorted(found))
         return _fail(f"unknown scenario {args.name!r}; the scenarios are: {names}")
-    _print_outputs(_run_scenarios([args.name], Path(args.out), not args.no_record, args.seed))
+    try:
+        files = _run_scenarios([args.name], Path(args.out), not args.no_record, args.seed)
+    except OSError as err:
+        return _fail(f"cannot write to {args.out}: {err.strerror or err}")
+    _print_outputs(files)
     return 0
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
     print("se2sim demo: the lecture's body-frame vs world-frame deltas, the camera example "
-          "and a run into the walls")
-    _print_outputs(_run_scenarios(DEMO_SCENARIOS, Path(args.out), True, None))
+          "and a run into the walls", flush=True)
+    try:
+        files = _run_scenarios(DEMO_SCENARIOS, Path(args.out), True, None)
+    except OSError as err:
+        return _fail(f"cannot write to {args.out}: {err.strerror or err}")
+    _print_outputs(files)
     return 0
+
+
+def _seed(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be ≥ 0, got {value}")
+    return value
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -85,15 +100,17 @@ def cmd_replay(args: argparse.Namespace) -> int:
         report = replay.check(rec, progress=rec.steps >= 2000)
         print(report)
         status = 0 if report.ok else 1
-    if args.export:
-        try:
+    try:
+        if args.export:
             print(f"exported {replay.export(rec, args.export)}")
-        except ValueError as err:
-            return _fail(str(err))
-    if args.plot:
-        from se2sim import plot
+        if args.plot:
+            from se2sim import plot
 
-        print(f"plotted {plot.recording_figure(rec, Path(args.plot))}")
+            print(f"plotted {plot.recording_figure(rec, Path(args.plot))}")
+    except ValueError as err:
+        return _fail(str(err))
+    except OSError as err:
+        return _fail(f"cannot write {err.filename or ''}: {err.strerror or err}")
     if args.view:
         _view(Path(args.file))
     return status
@@ -133,7 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("name")
     run.add_argument("--out", default="logs", help="output folder (default: logs)")
     run.add_argument("--no-record", action="store_true", help="write figures only")
-    run.add_argument("--seed", type=int, default=None)
+    run.add_argument("--seed", type=_seed, default=None, help="random seed (≥ 0)")
     run.set_defaults(func=cmd_run)
     rp = sub.add_parser("replay", help="summarise, check, export or plot a recording")
     rp.add_argument("file")

@@ -82,8 +82,10 @@ class Recorder:
 
     ``name``: scenario name (file name and recording property); ``path``: output file
     (default ``default_path(name, log_dir)``); ``flush_every``: steps buffered before they
-    are sent; ``flush_seconds``: longest wall-clock time a step waits in the buffer (so a
-    crash loses at most that much); ``properties``: extra string properties to store.
+    are sent; ``flush_seconds``: a step also flushes the buffer when this much wall-clock
+    time passed since the last flush (so a crash mid-run loses at most about that much of
+    a busy run; the buffer is checked when a step arrives); ``properties``: extra string
+    properties to store.
     """
 
     def __init__(self, name: str = "run", path: str | Path | None = None, *,

@@ -11,6 +11,7 @@ complete message; ``Recording.truncated`` says so.
 
 from __future__ import annotations
 
+import math
 import re
 import shutil
 import tempfile
@@ -72,12 +73,14 @@ class Recording:
 class CheckReport:
     """Outcome of ``check``: ``steps`` compared; ``first_divergence`` = ``(episode, step)``
     of the first differing pose (``None`` when all match bit for bit) and ``error`` there
-    [m or rad, max over x, y, θ]."""
+    [m or rad, max over x, y, θ]; ``reason``: why it could not be re-run, when the
+    recorded config refuses the recorded start pose or command (``error`` is then inf)."""
 
     path: Path
     steps: int
     first_divergence: tuple[int, int] | None
     error: float = 0.0
+    reason: str = ""
 
     @property
     def ok(self) -> bool:
@@ -87,8 +90,9 @@ class CheckReport:
         if self.ok:
             return f"{self.path}: all {self.steps} steps match bit for bit"
         episode, step = self.first_divergence  # type: ignore[misc]
-        return (f"{self.path}: diverges at episode {episode}, step {step} "
-                f"(|Δpose| = {self.error:.3g}) after {self.steps} matching steps")
+        what = self.reason or f"|Δpose| = {self.error:.3g}"
+        return (f"{self.path}: diverges at episode {episode}, step {step} ({what}) "
+                f"after {self.steps} matching steps")
 
 
 # -- reading --------------------------------------------------------------------------------
@@ -150,10 +154,14 @@ def load(path: str | Path) -> Recording:
         elif chunk.entity_path == STEP_ENTITY:
             batches.append(chunk.to_record_batch())
     if "config_toml" not in props:
+        if truncated:
+            raise RecordingError(f"{path}: cut before its world config was written (a crash "
+                                 "at the very start?)")
         raise RecordingError(f"{path}: not an se2sim recording (no world config property)")
     config = WorldConfig.from_toml(props["config_toml"])
     if not batches:
-        raise RecordingError(f"{path}: the recording holds no steps")
+        why = "it was cut before its first step" if truncated else "it holds no steps"
+        raise RecordingError(f"{path}: no steps to read ({why})")
     step = np.concatenate([b.column("step").to_numpy() for b in batches])
     order = np.argsort(step, kind="stable")
     columns = {name: np.concatenate([_first(b.column(name)) for b in batches])[order]
@@ -218,10 +226,13 @@ def _check(rec: Recording, bar: Any) -> CheckReport:
                 world = World(rec.config, start=start)
             else:
                 world.reset(start)
-        except ValueError:  # the start pose overlaps something in this config
-            return CheckReport(rec.path, matched, (e, 0), float("inf"))
+        except ValueError as err:  # e.g. the start pose overlaps something in this config
+            return CheckReport(rec.path, matched, (e, 0), math.inf, f"refused: {err}")
         for k, cmd in enumerate(traj.commands, start=1):
-            pose = world.step(cmd.delta, cmd.frame, cmd.target).pose
+            try:
+                pose = world.step(cmd.delta, cmd.frame, cmd.target).pose
+            except ValueError as err:  # e.g. the command exceeds this config's limits
+                return CheckReport(rec.path, matched, (e, k), math.inf, f"refused: {err}")
             want = traj.poses[k]
             if not np.array_equal(pose.params, want.params):
                 error = float(np.max(np.abs(pose.rminus(want))))

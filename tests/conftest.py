@@ -17,6 +17,7 @@ settings.register_profile(
     "ci",
     max_examples=40,
     deadline=None,
+    database=None,  # no .hypothesis/ folder left in the checkout
     suppress_health_check=[HealthCheck.too_slow],
 )
 settings.register_profile("thorough", max_examples=1000, deadline=None)

@@ -68,3 +68,18 @@ def test_the_console_script_runs_from_another_directory(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "body_vs_world" in done.stdout
     assert not any(Path(tmp_path).iterdir())
+
+
+def test_demo_into_a_file_is_a_one_line_error(capsys, tmp_path):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("x")
+    assert main(["demo", "--out", str(blocker)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("se2sim: error: cannot write to") and err.count("\n") == 1
+
+
+def test_a_negative_seed_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["run", "reach", "--seed", "-5"])
+    assert info.value.code == 2
+    assert "must be ≥ 0, got -5" in capsys.readouterr().err

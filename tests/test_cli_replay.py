@@ -101,11 +101,8 @@ def test_check_exits_0_on_a_good_recording(capsys, good):
     assert "all 85 steps match bit for bit" in out
 
 
-def test_check_exits_1_when_the_recorded_world_was_changed(capsys, good, tmp_path):
-    """Rewrite the file with an extra obstacle on the first episode's path (see
-    test_replay.py for the exact-step version of this)."""
-    path, episodes = good
-    where = episodes[0].poses[30]
+def rewrite_config(path: Path, out: Path, change) -> Path:
+    """A copy of the recording ``path`` whose stored world config is ``change(config)``."""
     reader = rr.chunk.RrdReader(path)
     (entry,) = reader.recordings()
     chunks = []
@@ -114,19 +111,35 @@ def test_check_exits_1_when_the_recorded_world_was_changed(capsys, good, tmp_pat
             batch = chunk.to_record_batch()
             props = {n: batch.column(n)[0].as_py()[0] for n in batch.schema.names
                      if not n.startswith("rerun")}
-            config = WorldConfig.from_toml(props["config_toml"])
-            props["config_toml"] = config.replace(obstacles=(
-                *config.obstacles, Obstacle("circle", where.x, where.y, radius=0.1))).to_toml()
+            props["config_toml"] = change(WorldConfig.from_toml(props["config_toml"])).to_toml()
             chunk = rr.chunk.Chunk.from_property("se2sim", rr.AnyValues(**props))
         chunks.append(chunk)
-    changed = tmp_path / "changed.rrd"
     rr.chunk.LazyChunkStream.from_iter(chunks).write_rrd(
-        changed, application_id=entry.application_id, recording_id=entry.recording_id)
+        out, application_id=entry.application_id, recording_id=entry.recording_id)
+    return out
+
+
+def test_check_exits_1_when_the_recorded_world_was_changed(capsys, good, tmp_path):
+    """Rewrite the file with an extra obstacle on the first episode's path (see
+    test_replay.py for the exact-step version of this)."""
+    path, episodes = good
+    where = episodes[0].poses[30]
+    changed = rewrite_config(path, tmp_path / "changed.rrd", lambda config: config.replace(
+        obstacles=(*config.obstacles, Obstacle("circle", where.x, where.y, radius=0.1))))
     code, out, err = run(capsys, str(changed), "--check")
     assert code == 1, out + err
     assert "diverges at episode 0, step " in out
     step = int(out.split("diverges at episode 0, step ")[1].split()[0])
     assert 1 <= step <= 30
+
+
+def test_check_of_a_command_the_changed_world_refuses_is_a_divergence(capsys, good, tmp_path):
+    path, _ = good
+    changed = rewrite_config(path, tmp_path / "strict.rrd",
+                             lambda config: config.replace(max_delta_translation=1e-3))
+    code, out, err = run(capsys, str(changed), "--check")
+    assert code == 1 and "Traceback" not in err
+    assert "diverges at episode 0, step 1 (refused: delta translation" in out
 
 
 # -- export ---------------------------------------------------------------------------------
@@ -211,6 +224,12 @@ def test_view_without_a_display_says_how_to_view(capsys, good, monkeypatch):
         monkeypatch.delenv(name, raising=False)
     code, stdout, _ = run(capsys, str(good[0]), "--view")
     assert code == 0 and f"rerun {good[0]}" in stdout and "no display" in stdout
+
+
+def test_export_into_a_missing_folder_is_a_one_line_error(capsys, good, tmp_path):
+    code, _, err = run(capsys, str(good[0]), "--export", str(tmp_path / "no" / "such.csv"))
+    assert_one_line_error(code, err)
+    assert "cannot write" in err
 
 
 def frames(data: bytes) -> list[tuple[int, int, int]]:

@@ -199,7 +199,7 @@ CHILD = textwrap.dedent("""
     from se2sim.world import World, WorldConfig
 
     path, mode, report = sys.argv[1], sys.argv[2], int(sys.argv[3])
-    rec = Recorder("killed", path=path, flush_every=10)
+    rec = Recorder("killed", path=path, flush_every=10, flush_seconds=1e9)  # count only
     world = World(WorldConfig(), recorder=rec)
     deltas = [SE2.from_xytheta(0.02, 0.0, 0.05), SE2.from_xytheta(0.01, 0.005, 0.04)]
     for k in range(1, 10**6):

@@ -205,6 +205,12 @@ class WorldConfig:
             _check(_finite(value) and value > 0, f"{name} must be positive, got {value}")
         _check(self.max_delta_rotation <= math.pi,
                f"max_delta_rotation must be ≤ π rad, got {self.max_delta_rotation}")
+        _check(self.collision_slop < self.wall_thickness,
+               f"collision_slop ({self.collision_slop} m) must be below wall_thickness "
+               f"({self.wall_thickness} m)")
+        _check(self.max_substep_motion >= 1e-4,
+               f"max_substep_motion must be ≥ 1e-4 m (finer makes a step take millions of "
+               f"substeps), got {self.max_substep_motion}")
         _check(self.max_substep_motion < self.wall_thickness,
                f"max_substep_motion ({self.max_substep_motion} m) must be below "
                f"wall_thickness ({self.wall_thickness} m), or the robot could tunnel")

@@ -145,21 +145,43 @@ class Scene:
         body.angular_velocity = 0.0
         self.space.reindex_shapes_for_body(body)
 
-    def deepest_overlap(self) -> tuple[str, float] | None:
+    def deepest_overlap(self, shape: pymunk.Shape | None = None) -> tuple[str, float] | None:
+        """The label of what ``shape`` (default: the robot) overlaps most deeply, and by how
+        much [m]; ``None`` when no overlap exceeds ``collision_slop``."""
+        shape = self.robot_shape if shape is None else shape
         worst: tuple[str, float] | None = None
-        centre = self.robot.position
-        for info in self.space.shape_query(self.robot_shape):
+        centre = shape.body.local_to_world(shape.center_of_gravity)
+        for info in self.space.shape_query(shape):
+            if info.shape is self.robot_shape:
+                continue  # (the robot's own overlaps are the ones asked about by default)
             # pymunk's sign of a poly-circle query depends on the argument order, and a
             # degenerate overlap (centres coincide) reads 0: take the deepest of both orders
-            # and of the robot origin inside the other shape.
+            # and of the shape's centre inside the other shape.
             depth = max(
-                _depth(self.robot_shape.shapes_collide(info.shape)),
-                _depth(info.shape.shapes_collide(self.robot_shape)),
+                _depth(shape.shapes_collide(info.shape)),
+                _depth(info.shape.shapes_collide(shape)),
                 -info.shape.point_query(centre).distance,
             )
             if depth > self.config.collision_slop and (worst is None or depth > worst[1]):
                 worst = (self.labels.get(info.shape, "shape"), depth)
         return worst
+
+    def check_obstacles(self) -> None:
+        """``ValueError`` if an obstacle lies outside the arena or overlaps a wall or another
+        obstacle (pymunk would push them apart on the first step)."""
+        w, h = self.config.arena
+        obstacle_shapes = [shape for shape, label in self.labels.items()
+                           if label.startswith("obstacle")]
+        for shape in obstacle_shapes:
+            label = self.labels[shape]
+            centre = shape.body.local_to_world(shape.center_of_gravity)
+            if self.config.walls and (abs(centre.x) > 0.5 * w or abs(centre.y) > 0.5 * h):
+                raise ValueError(f"config: {label} at ({centre.x:g}, {centre.y:g}) is outside "
+                                 f"the {w:g} m × {h:g} m arena")
+            overlap = self.deepest_overlap(shape)
+            if overlap is not None:
+                raise ValueError(f"config: {label} overlaps the {overlap[0]} by "
+                                 f"{overlap[1]:.3g} m")
 
 
 def _depth(points: pymunk.ContactPointSet) -> float:

@@ -58,7 +58,10 @@ class StepResult:
     ``contact_normal``: ``(2,)`` world-frame unit normal of the strongest contact, pointing
     from the robot into what it touched (zeros without contact); ``contact_impulse``: total
     contact impulse on the robot [N·s]; ``obstacle_poses``: ``(k,)`` poses of the movable
-    obstacles; ``substeps``: physics substeps used (idle one included); ``step``: index of
+    obstacles; ``substeps``: physics substeps used (the two settle substeps included; 0 when
+    the step provably touched nothing and skipped the physics); ``snap_error``: for a
+    simulated step without contact, how far pymunk's own result was from the analytic
+    target before the snap [m or rad, max over x, y, θ] (0 otherwise); ``step``: index of
     this step (1 for the first); ``time``: simulated time after it [s].
     """
 
@@ -69,6 +72,7 @@ class StepResult:
     contact_impulse: float
     obstacle_poses: SE2
     substeps: int
+    snap_error: float
     step: int
     time: float
 
@@ -93,6 +97,7 @@ class World:
         self._speed_cap = (math.inf, math.inf)
         self._contact = _ContactLog()
         self._scene = self._new_scene()
+        self._scene.check_obstacles()
         self._pose = SE2.identity()
         self.step_count = 0
         self.time = 0.0
@@ -137,6 +142,11 @@ class World:
         T = SE2.identity() if T_world_robot is None else T_world_robot
         if not isinstance(T, SE2) or T.shape != ():
             raise ValueError("T_world_robot must be a single SE2 pose")
+        c, s, x, y = T.params.tolist()
+        if not all(map(math.isfinite, (c, s, x, y))):
+            raise ValueError(f"T_world_robot must be finite, got {T}")
+        if abs(math.hypot(c, s) - 1.0) > 1e-9:
+            raise ValueError("T_world_robot's rotation is not unit (use .normalized())")
         scene = self._new_scene()
         scene.place(scene.robot, T.x, T.y, T.theta)
         overlap = scene.deepest_overlap()
@@ -191,18 +201,26 @@ class World:
         xi = delta.log()
         reach = self._reach(T_start, xi, frame, target)
         self._contact.clear()
+        self._stop_creeping_obstacles()
+        robot = self._scene.robot
+        angle0 = robot.angle  # unwrapped, as pymunk keeps it
+        snap_error = 0.0
         if self.config.skip_free_steps and self._nothing_in_reach(T_start, reach):
             substeps = 0  # proven contact-free: the physics would end on `commanded` too
         else:
             substeps = self._simulate(T_start, delta, xi, frame, target, commanded, reach)
-        robot = self._scene.robot
         if self._contact.touched:
             pos = robot.position
             self._pose = SE2.from_xytheta(pos.x, pos.y, robot.angle)
         else:
-            angle = robot.angle
-            self._scene.place(robot, commanded.x, commanded.y,
-                              angle + _wrap(commanded.theta - angle))
+            pos, angle = robot.position, robot.angle
+            # The snapped angle depends on the start angle only, so a skipped and a
+            # simulated free step leave pymunk in the same state.
+            snapped = angle0 + _wrap(commanded.theta - angle0)
+            if substeps:
+                snap_error = max(abs(pos.x - commanded.x), abs(pos.y - commanded.y),
+                                 abs(angle - snapped))
+            self._scene.place(robot, commanded.x, commanded.y, snapped)
             self._pose = commanded
         self.step_count += 1
         self.time = self.step_count * self.config.dt
@@ -214,6 +232,7 @@ class World:
             contact_impulse=self._contact.impulse,
             obstacle_poses=self.obstacle_poses(),
             substeps=substeps,
+            snap_error=snap_error,
             step=self.step_count,
             time=self.time,
         )
@@ -234,25 +253,24 @@ class World:
 
     def _nothing_in_reach(self, T_start: SE2, reach: float) -> bool:
         """Whether the step cannot touch anything: no shape within ``reach`` (+ the footprint
-        and a margin) of the robot, and every movable obstacle at rest (those slower than
-        1e-9 m/s or rad/s are stopped: floor friction holds them)."""
+        and a margin) of the robot, and every movable obstacle at rest."""
         scene = self._scene
-        creeping = []
         for body, _ in scene.movable:
-            v, w = body.velocity, body.angular_velocity
-            if v.length > 1e-9 or abs(w) > 1e-9:
+            if body.velocity.x or body.velocity.y or body.angular_velocity:
                 return False
-            if v.x or v.y or w:
-                creeping.append(body)
         d = reach + self.config.robot.radius + self.config.max_substep_motion
         box = pymunk.BB(T_start.x - d, T_start.y - d, T_start.x + d, T_start.y + d)
-        if any(hit is not scene.robot_shape
-               for hit in scene.space.bb_query(box, pymunk.ShapeFilter())):
-            return False
-        for body in creeping:
-            body.velocity = (0.0, 0.0)
-            body.angular_velocity = 0.0
-        return True
+        return all(hit is scene.robot_shape
+                   for hit in scene.space.bb_query(box, pymunk.ShapeFilter()))
+
+    def _stop_creeping_obstacles(self) -> None:
+        """Movable obstacles slower than 1e-9 m/s and rad/s are set at rest: floor friction
+        holds them (it leaves rounding-level velocities that would never reach zero)."""
+        for body, _ in self._scene.movable:
+            v, w = body.velocity, body.angular_velocity
+            if (v.x or v.y or w) and v.length <= 1e-9 and abs(w) <= 1e-9:
+                body.velocity = (0.0, 0.0)
+                body.angular_velocity = 0.0
 
     def _simulate(self, T_start: SE2, delta: SE2, xi: np.ndarray, frame: Frame,
                   target: Target, commanded: SE2, reach: float) -> int:

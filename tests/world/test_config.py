@@ -203,3 +203,12 @@ def test_scalar_for_a_list_is_a_value_error(text: str) -> None:
 def test_wrong_types_are_rejected(text: str) -> None:
     with pytest.raises(ValueError):
         WorldConfig.from_toml(text)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("collision_slop = 0.2", r"collision_slop \(0.2 m\) must be below wall_thickness"),
+    ("max_substep_motion = 1e-9", r"max_substep_motion must be ≥ 1e-4 m"),
+])
+def test_resolution_bounds(text: str, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        WorldConfig.from_toml(text)

@@ -127,6 +127,9 @@ def test_free_space_equals_rollout_bit_for_bit(frame: str, target: str) -> None:
         assert res.step == k + 1
         assert res.time == (k + 1) * FREE.dt
         assert res.substeps >= FREE.substeps + 1
+        # pymunk itself got there: the snap only removes rounding (a drive that does not
+        # move the robot would leave an error of the size of the step)
+        assert res.snap_error <= 1e-12
         assert res.pose is world.pose
         poses.append(res.pose)
     want = rollout(T0, deltas, frame, target, world.T_robot_camera, dt=FREE.dt)
@@ -148,8 +151,11 @@ def test_skipped_free_steps_equal_simulated_ones_bit_for_bit(frame: str) -> None
         d = random_delta(rng, FREE)
         target = TARGETS[int(rng.integers(0, 2))]
         a, b = skip.step(d, frame, target), sim.step(d, frame, target)
-        assert a.substeps == 0 and b.substeps > 0
+        assert a.substeps == 0 and b.substeps > 0 and b.snap_error <= 1e-12
         assert np.array_equal(a.pose.params, b.pose.params)
+        # and pymunk is left in the same state (its unwrapped angle included)
+        ra, rb = skip._scene.robot, sim._scene.robot
+        assert (ra.position, ra.angle, ra.velocity) == (rb.position, rb.angle, rb.velocity)
 
 
 def test_steps_within_reach_of_a_wall_are_simulated() -> None:
@@ -714,3 +720,23 @@ def test_closed_loop_commands_keep_the_pose_rigid() -> None:
         assert not res.contact
     R = world.pose.as_matrix()[:2, :2]
     assert abs(np.linalg.det(R) - 1.0) < 1e-9, f"det R = {np.linalg.det(R):.3g}"
+
+
+@pytest.mark.parametrize(("obstacles", "message"), [
+    ((Obstacle("box", 1.95, 0.0),), r"obstacle 0 \(box\) overlaps the east wall by 0\.1 m"),
+    ((Obstacle("circle", 0.0, 0.0, radius=0.3), Obstacle("box", 0.3, 0.0, movable=True)),
+     r"obstacle 0 \(circle\) overlaps the obstacle 1 \(movable box\) by 0\.15 m"),
+    ((Obstacle("box", 3.0, 0.0),), r"obstacle 0 \(box\) at \(3, 0\) is outside the 4 m × 4 m"),
+])
+def test_misplaced_obstacles_are_refused(obstacles: tuple[Obstacle, ...], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        World(WorldConfig(obstacles=obstacles))
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_a_non_finite_start_pose_is_refused(bad: float) -> None:
+    world = World(WorldConfig(walls=False, obstacles=()))
+    drifted = SE2._make(complex(bad, 0.0), 0j)  # what unchecked arithmetic could produce
+    with pytest.raises(ValueError, match="T_world_robot must be finite"):
+        world.reset(drifted)
+    assert_still_usable(world, SE2.identity(), 0)
