@@ -740,3 +740,23 @@ def test_a_non_finite_start_pose_is_refused(bad: float) -> None:
     with pytest.raises(ValueError, match="T_world_robot must be finite"):
         world.reset(drifted)
     assert_still_usable(world, SE2.identity(), 0)
+
+
+def test_skipping_changes_nothing_in_a_run_with_contacts() -> None:
+    """A random walk through the default arena (walls, pushed obstacles) gives the same bits
+    with and without skipping the free steps — robot and obstacles, step by step."""
+    rng = np.random.default_rng(3)
+    cmds = [(SE2.from_xytheta(rng.uniform(-0.1, 0.3), rng.uniform(-0.1, 0.1),
+                              rng.uniform(-0.4, 0.4)), FRAMES[i % 3], TARGETS[i % 2])
+            for i in range(400)]
+    runs = {}
+    for skip in (True, False):
+        world = World(WorldConfig(skip_free_steps=skip))
+        results = [world.step(*cmd) for cmd in cmds]
+        runs[skip] = results
+    skipped = sum(r.substeps == 0 for r in runs[True])
+    touched = sum(r.contact for r in runs[True])
+    assert skipped >= 20 and touched >= 50  # both paths really are exercised
+    for a, b in zip(runs[True], runs[False], strict=True):
+        assert np.array_equal(a.pose.params, b.pose.params)
+        assert np.array_equal(a.obstacle_poses.params, b.obstacle_poses.params)
