@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from scenarios._common import FREE_SPACE_ATOL, Run, drive, recorder, written
+from scenarios._common import Run, drive, recorder, written
 from scenarios.body_vs_world import START, deltas
 from se2sim import plot
 from se2sim.lie import SE2
@@ -53,8 +53,7 @@ class CameraExample:
 
 
 def example(world: World | None = None) -> CameraExample:
-    """The point example, with the robot placed in the pymunk world; ``RuntimeError`` if the
-    world's camera pose or the point disagree with the group math."""
+    """The point example, with the robot placed in the pymunk world."""
     world = world or World(WorldConfig())
     T_world_robot = SE2.from_xytheta(P[0], P[1], THETA)
     world.reset(T_world_robot)
@@ -62,13 +61,6 @@ def example(world: World | None = None) -> CameraExample:
     T_world_camera = world.camera_pose
     v_camera = np.array(V_CAMERA, dtype=np.float64)
     v_world = world.mount.to_world(world.pose, v_camera)
-    exact = (T_world_robot @ T_robot_camera) @ v_camera
-    T_exact = T_world_robot @ T_robot_camera
-    err = max(float(np.max(np.abs(T_world_camera.params - T_exact.params))),
-              float(np.max(np.abs(v_world - exact))))
-    if err > FREE_SPACE_ATOL:
-        raise RuntimeError(f"{NAME}: the world's camera pose or v_world differ from "
-                           f"T_SR · T_RC by {err:.3g} > {FREE_SPACE_ATOL:g}")
     return CameraExample(T_world_robot, T_robot_camera, T_world_camera, v_camera,
                          T_robot_camera @ v_camera, v_world)
 

@@ -27,6 +27,7 @@ from scenarios.body_vs_world import deltas
 from se2sim import plot
 from se2sim.lie import SE2
 from se2sim.motion import Frame
+from se2sim.outlines import box_outline
 from se2sim.world import World, WorldConfig
 
 NAME = "walls"
@@ -43,9 +44,8 @@ def simulate(rec: Any = None, config: WorldConfig | None = None) -> Run:
 
 def robot_corners(poses: SE2, config: WorldConfig) -> np.ndarray:
     """``(n, 4, 2)`` world corners of the robot footprint at each pose [m]."""
-    hx, hy = 0.5 * config.robot.length, 0.5 * config.robot.width
-    local = np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-    return np.stack([np.asarray(T @ local) for T in poses])
+    size = (config.robot.length, config.robot.width)
+    return np.stack([box_outline(T, size)[:4] for T in poses])
 
 
 def wall_gap(poses: SE2, config: WorldConfig) -> np.ndarray:

@@ -15,42 +15,39 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 
 from se2sim.lie import SE2
 
 
-class Frame(StrEnum):
+class _Choice(StrEnum):
+    @classmethod
+    def parse(cls, value: Any, name: str | None = None) -> Self:
+        """The member for ``value`` (a member or its string); ``ValueError`` naming the
+        argument and the allowed values otherwise."""
+        try:
+            return cls(value)
+        except ValueError:
+            allowed = ", ".join(repr(m.value) for m in cls)
+            what = name or cls.__name__.lower()
+            raise ValueError(f"{what} must be one of {allowed}, got {value!r}") from None
+
+
+class Frame(_Choice):
     """The frame a delta is expressed in. Members compare equal to their strings."""
 
     BODY = "body"
     WORLD = "world"
     ALIGNED = "aligned"
 
-    @classmethod
-    def parse(cls, value: Any, name: str = "frame") -> Frame:
-        try:
-            return cls(value)
-        except ValueError:
-            allowed = ", ".join(repr(m.value) for m in cls)
-            raise ValueError(f"{name} must be one of {allowed}, got {value!r}") from None
 
-
-class Target(StrEnum):
+class Target(_Choice):
     """Which frame a command moves: the robot body or the camera mounted on it."""
 
     ROBOT = "robot"
     CAMERA = "camera"
-
-    @classmethod
-    def parse(cls, value: Any, name: str = "target") -> Target:
-        try:
-            return cls(value)
-        except ValueError:
-            allowed = ", ".join(repr(m.value) for m in cls)
-            raise ValueError(f"{name} must be one of {allowed}, got {value!r}") from None
 
 
 def target_pose(

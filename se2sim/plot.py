@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from se2sim.lie import SE2
+from se2sim.outlines import box_outline, fov_wedge, obstacle_outline
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -120,22 +121,6 @@ def draw_path(ax: Axes, poses: SE2 | np.ndarray, *, color: Any = "0.3",
             marker=marker, markersize=3.0, label=label, alpha=alpha, zorder=zorder)
 
 
-def _outline(T: SE2, points: np.ndarray) -> np.ndarray:
-    return np.asarray(T @ points)
-
-
-def box_outline(T: SE2, size: tuple[float, float]) -> np.ndarray:
-    """Closed outline ``(5, 2)`` of a ``size`` box centred on pose ``T``."""
-    hx, hy = 0.5 * size[0], 0.5 * size[1]
-    return _outline(T, np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]]))
-
-
-def circle_outline(T: SE2, radius: float, n: int = 64) -> np.ndarray:
-    """Closed outline ``(n + 1, 2)`` of a circle of ``radius`` centred on ``T``."""
-    a = np.linspace(0.0, 2.0 * math.pi, n + 1)
-    return _outline(T, radius * np.stack([np.cos(a), np.sin(a)], axis=1))
-
-
 def draw_polygon(ax: Axes, outline: np.ndarray, *, facecolor: Any = "none",
                  edgecolor: Any = "0.3", linewidth: float = 1.2, linestyle: str = "-",
                  alpha: float = 1.0, hatch: str | None = None, zorder: float = 1.0,
@@ -151,9 +136,7 @@ def draw_polygon(ax: Axes, outline: np.ndarray, *, facecolor: Any = "none",
 def draw_obstacle(ax: Axes, obstacle: Obstacle, pose: SE2 | None = None, *,
                   linestyle: str = "-", alpha: float = 1.0, label: str | None = None) -> None:
     """One obstacle at ``pose`` (default: its configured pose); movable ones in blue."""
-    T = SE2.from_xytheta(obstacle.x, obstacle.y, obstacle.theta) if pose is None else pose
-    outline = (box_outline(T, obstacle.size) if obstacle.shape == "box"
-               else circle_outline(T, obstacle.radius))
+    outline = obstacle_outline(obstacle, pose)
     color = MOVABLE_COLOR if obstacle.movable else STATIC_COLOR
     draw_polygon(ax, outline, facecolor=color, edgecolor=color, linestyle=linestyle,
                  alpha=0.35 * alpha, linewidth=1.5, label=label)
@@ -199,9 +182,7 @@ def draw_robot(ax: Axes, T: SE2, robot: RobotConfig, *, color: Any = "0.2",
 def draw_fov(ax: Axes, T_world_camera: SE2, fov: float, length: float, *,
              color: Any = "tab:blue", alpha: float = 0.15) -> None:
     """The camera's field-of-view wedge: ``fov`` [rad] wide about its +x axis, ``length`` [m]."""
-    a = np.linspace(-0.5 * fov, 0.5 * fov, 32)
-    wedge = np.concatenate([[[0.0, 0.0]], length * np.stack([np.cos(a), np.sin(a)], axis=1)])
-    outline = _outline(T_world_camera, wedge)
+    outline = fov_wedge(fov, length, T_world_camera, n=32)
     draw_polygon(ax, outline, facecolor=color, edgecolor="none", alpha=alpha, zorder=1.5)
     draw_polygon(ax, outline, edgecolor=color, linewidth=0.8, alpha=0.7, zorder=1.5)
 

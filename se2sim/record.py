@@ -54,6 +54,7 @@ import rerun.blueprint as rrb
 
 from se2sim import __version__
 from se2sim.lie import SE2
+from se2sim.outlines import box_outline, fov_wedge, obstacle_outline
 
 if TYPE_CHECKING:
     from se2sim.world import StepResult, World
@@ -243,30 +244,30 @@ class Recorder:
         if cfg.walls:
             w, h = cfg.arena
             t = cfg.wall_thickness
-            inner = _box_outline(SE2.identity(), w, h)
-            outer = _box_outline(SE2.identity(), w + 2 * t, h + 2 * t)
+            inner = box_outline(SE2.identity(), (w, h))
+            outer = box_outline(SE2.identity(), (w + 2 * t, h + 2 * t))
             log("world/arena", rr.LineStrips2D([inner, outer], colors=LIGHT, radii=0.01),
                 static=True)
-        fixed = [_obstacle_outline(o, SE2.from_xytheta(o.x, o.y, o.theta))
+        fixed = [obstacle_outline(o)
                  for o in cfg.obstacles if not o.movable]
         if fixed:
             log("world/obstacles/static", rr.LineStrips2D(fixed, colors=LIGHT, radii=0.008),
                 static=True)
         for i, o in enumerate(o for o in cfg.obstacles if o.movable):
             log(f"world/obstacles/movable/{i}/shape",
-                rr.LineStrips2D([_obstacle_outline(o, SE2.identity())], colors=BLUE,
+                rr.LineStrips2D([obstacle_outline(o, SE2.identity())], colors=BLUE,
                                 radii=0.008), static=True)
         if len(world.landmarks):
             log("world/landmarks", rr.Points2D(world.landmarks, radii=0.04, colors=GREY),
                 static=True)
         rc = cfg.robot
         log("world/robot/footprint",
-            rr.LineStrips2D([_box_outline(SE2.identity(), rc.length, rc.width)], colors=WHITE,
+            rr.LineStrips2D([box_outline(SE2.identity(), (rc.length, rc.width))], colors=WHITE,
                             radii=0.01), static=True)
         log("world/robot/axes", _axes(AXIS_LENGTH, radius=0.01), static=True)
         log("world/robot/camera", _transform(world.T_robot_camera), static=True)
         log("world/robot/camera/axes", _axes(0.7 * AXIS_LENGTH, radius=0.007), static=True)
-        log("world/robot/camera/fov", rr.LineStrips2D([_fov_wedge(world.mount.fov, 0.5)],
+        log("world/robot/camera/fov", rr.LineStrips2D([fov_wedge(world.mount.fov, 0.5)],
                                                       colors=BLUE, radii=0.005), static=True)
 
     def _clear_buffers(self) -> None:
@@ -407,25 +408,3 @@ def _transform_columns(x: np.ndarray, y: np.ndarray, theta: np.ndarray) -> Any:
 
 def _axes(length: float, radius: float, colors: Any = (RED, GREEN)) -> rr.Arrows2D:
     return rr.Arrows2D(vectors=[[length, 0.0], [0.0, length]], colors=list(colors), radii=radius)
-
-
-def _box_outline(pose: SE2, size_x: float, size_y: float) -> np.ndarray:
-    hx, hy = 0.5 * size_x, 0.5 * size_y
-    return pose @ np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy], [-hx, -hy]])
-
-
-def _circle_outline(pose: SE2, radius: float, n: int = 48) -> np.ndarray:
-    a = np.linspace(0.0, 2 * math.pi, n + 1)
-    return pose @ np.stack([radius * np.cos(a), radius * np.sin(a)], axis=1)
-
-
-def _obstacle_outline(ob: Any, pose: SE2) -> np.ndarray:
-    if ob.shape == "box":
-        return _box_outline(pose, *ob.size)
-    return _circle_outline(pose, ob.radius)
-
-
-def _fov_wedge(fov: float, length: float, n: int = 24) -> np.ndarray:
-    a = np.linspace(-0.5 * fov, 0.5 * fov, n)
-    arc = np.stack([length * np.cos(a), length * np.sin(a)], axis=1)
-    return np.concatenate([[[0.0, 0.0]], arc, [[0.0, 0.0]]])

@@ -57,12 +57,7 @@ def test_draw_frame_draws_two_arrows_per_pose_along_the_axes() -> None:
     np.testing.assert_allclose([x0, y0, x1, y1], [1.0, 2.0, 0.5, 2.0], atol=1e-12)
 
 
-def test_outlines_and_motion_path() -> None:
-    box = plot.box_outline(SE2.from_xytheta(1.0, 0.0, math.pi / 2), (0.4, 0.2))
-    np.testing.assert_allclose(box[0], [1.1, -0.2], atol=1e-12)
-    np.testing.assert_allclose(box[0], box[-1])
-    circle = plot.circle_outline(SE2.trans(0.5, 0.5), 0.2)
-    np.testing.assert_allclose(np.hypot(*(circle - 0.5).T), 0.2, atol=1e-12)
+def test_motion_path() -> None:
     # a world-frame rotation is drawn as an arc about the world origin
     traj = rollout(SE2.trans(0.5, 0.0), [SE2.rot(math.pi / 2)], "world")
     _fig, (ax,) = plot.new_figure()

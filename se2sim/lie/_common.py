@@ -98,13 +98,12 @@ def half_angle_terms(theta: Any) -> tuple[Scalar, Any]:
     return complex(math.cos(h), sin_h), (sin_h / h if h != 0.0 else 1.0)
 
 
-def points_to_complex(name: str, points: Any) -> tuple[Scalar, bool]:
-    """Points ``(..., 2)`` [m] as complex ``x + iy``; also whether the input was a single point."""
+def points_to_complex(name: str, points: Any) -> np.ndarray:
+    """Points ``(..., 2)`` [m] as complex ``x + iy`` of shape ``(...)``."""
     p = np.asarray(points, dtype=np.float64)
     if p.ndim == 0 or p.shape[-1] != 2:
         raise ValueError(f"{name} must have shape (..., 2), got {p.shape}")
-    z = np.ascontiguousarray(p).view(np.complex128)[..., 0]
-    return z, p.ndim == 1
+    return np.ascontiguousarray(p).view(np.complex128)[..., 0]
 
 
 def complex_to_points(z: Any) -> np.ndarray:

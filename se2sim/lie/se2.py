@@ -235,7 +235,7 @@ class SE2:
             px, py = p.tolist()
             q = self._rot * complex(px, py) + self._trans
             return np.array([q.real, q.imag])
-        z, _ = c.points_to_complex("points", p)
+        z = c.points_to_complex("points", p)
         return c.complex_to_points(self._rot * z + self._trans)
 
     def inverse(self) -> SE2:

@@ -100,7 +100,7 @@ class SO2:
         """``R1 @ R2`` composes; ``R @ p`` rotates points ``p`` of shape ``(..., 2)``."""
         if isinstance(other, SO2):
             return SO2._make(self._z * other._z)
-        z, _ = c.points_to_complex("points", other)
+        z = c.points_to_complex("points", other)
         return c.complex_to_points(self._z * z)
 
     def inverse(self) -> SO2:

@@ -13,6 +13,7 @@ import numpy as np
 import pymunk
 
 from se2sim.lie import SE2
+from se2sim.outlines import box_outline
 from se2sim.world.config import Obstacle, WorldConfig
 
 ROBOT_TYPE = 1
@@ -71,7 +72,7 @@ class Scene:
             "west wall": (-0.5 * (w + t), 0.0, t, h),
         }
         for label, (x, y, sx, sy) in walls.items():
-            corners = _box_corners(SE2.from_xytheta(x, y, 0.0), sx, sy)
+            corners = _corners(SE2.from_xytheta(x, y, 0.0), (sx, sy))
             self._add_static(pymunk.Poly(self.space.static_body, corners), label, 0.5)
 
     def _build_obstacles(self) -> None:
@@ -81,7 +82,7 @@ class Scene:
             if not ob.movable:
                 if ob.shape == "box":
                     shape: pymunk.Shape = pymunk.Poly(self.space.static_body,
-                                                      _box_corners(pose, *ob.size))
+                                                      _corners(pose, ob.size))
                 else:
                     shape = pymunk.Circle(self.space.static_body, ob.radius, (ob.x, ob.y))
                 self._add_static(shape, label, ob.friction)
@@ -150,6 +151,7 @@ class Scene:
         much [m]; ``None`` when no overlap exceeds ``collision_slop``."""
         shape = self.robot_shape if shape is None else shape
         worst: tuple[str, float] | None = None
+        assert shape.body is not None
         centre = shape.body.local_to_world(shape.center_of_gravity)
         for info in self.space.shape_query(shape):
             if info.shape is self.robot_shape:
@@ -174,6 +176,7 @@ class Scene:
                            if label.startswith("obstacle")]
         for shape in obstacle_shapes:
             label = self.labels[shape]
+            assert shape.body is not None
             centre = shape.body.local_to_world(shape.center_of_gravity)
             if self.config.walls and (abs(centre.x) > 0.5 * w or abs(centre.y) > 0.5 * h):
                 raise ValueError(f"config: {label} at ({centre.x:g}, {centre.y:g}) is outside "
@@ -188,7 +191,6 @@ def _depth(points: pymunk.ContactPointSet) -> float:
     return max((-p.distance for p in points.points), default=0.0)
 
 
-def _box_corners(pose: SE2, size_x: float, size_y: float) -> list[tuple[float, float]]:
-    hx, hy = 0.5 * size_x, 0.5 * size_y
-    corners = pose @ np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
-    return [tuple(c) for c in corners.tolist()]
+def _corners(pose: SE2, size: tuple[float, float]) -> list[tuple[float, float]]:
+    """The 4 corners of a box, as pymunk wants its polygon vertices."""
+    return [(x, y) for x, y in box_outline(pose, size)[:4].tolist()]
