@@ -272,7 +272,7 @@ def main(argv: list[str] | None = None) -> None:
           f"numpy {np.__version__}, {platform.machine()})")
     print(f"stream: {n} control steps, default WorldConfig (dt {config.dt} s), "
           f"{contact / n:.0%} with contact, {substeps / n:.1f} substeps per step "
-          f"(idle one included); median of {repeats} repeats\n")
+          f"(two settle substeps included); median of {repeats} repeats\n")
 
     times = interleaved({
         "world": lambda: time_world(config, cmds),

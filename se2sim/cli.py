@@ -7,6 +7,8 @@ message on stderr and exit code 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import os
 import subprocess
 import sys
@@ -47,10 +49,16 @@ def _run_scenarios(names: Sequence[str], out: Path, record: bool,
     found = scenarios.available()
     files: list[Path] = []
     out.mkdir(parents=True, exist_ok=True)
+    printed = io.StringIO()  # what the scenarios print comes after the bar, not through it
     bar = tqdm(names, desc="scenarios", unit="scenario", disable=len(names) < 2)
-    for name in bar:
-        bar.set_postfix_str(name)
-        files += found[name].run(out, record=record, seed=seed)
+    try:
+        for name in bar:
+            bar.set_postfix_str(name)
+            with contextlib.redirect_stdout(printed):
+                files += found[name].run(out, record=record, seed=seed)
+    finally:
+        bar.close()
+        print(printed.getvalue(), end="")
     return files
 
 

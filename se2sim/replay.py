@@ -84,6 +84,7 @@ class CheckReport:
 
     @property
     def ok(self) -> bool:
+        """Whether every step matched bit for bit."""
         return self.first_divergence is None
 
     def __str__(self) -> str:

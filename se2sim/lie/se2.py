@@ -160,6 +160,8 @@ class SE2:
     @staticmethod
     def interpolate(T0: SE2, T1: SE2, t: Any) -> SE2:
         """Geodesic ``T0 @ Exp(t · Log(T0⁻¹ T1))`` for ``t`` in [0, 1] (array ``t`` batches)."""
+        _se2("T0", T0)
+        _se2("T1", T1)
         tt = c.float_or_array("t", t)
         if np.any(np.asarray(tt) < 0.0) or np.any(np.asarray(tt) > 1.0):
             raise ValueError(f"t must lie in [0, 1], got {tt}")
@@ -169,6 +171,7 @@ class SE2:
     # -- accessors ------------------------------------------------------------------------
     @property
     def shape(self) -> tuple[int, ...]:
+        """Batch shape, like a numpy array's (``()`` for a single pose)."""
         return c.shape_of(self._rot)
 
     @property
@@ -193,6 +196,7 @@ class SE2:
 
     @property
     def rotation(self) -> SO2:
+        """The rotation part ``R`` as an ``SO2`` of the same shape."""
         return SO2._make(self._rot)
 
     @property
@@ -289,11 +293,11 @@ class SE2:
 
     def rminus(self, other: SE2) -> np.ndarray:
         """Body-frame difference ``T ⊖ U = Log(U⁻¹ T)``, so ``U.rplus(T.rminus(U)) == T``."""
-        return (other.inverse() @ self).log()
+        return (_se2("other", other).inverse() @ self).log()
 
     def lminus(self, other: SE2) -> np.ndarray:
         """World-frame difference ``Log(T U⁻¹)``, so ``U.lplus(T.lminus(U)) == T``."""
-        return (self @ other.inverse()).log()
+        return (self @ _se2("other", other).inverse()).log()
 
     def apply(self, delta: SE2, frame: str = "body") -> SE2:
         """Move this pose by ``delta``, read in ``frame``.
@@ -304,8 +308,7 @@ class SE2:
         - ``"aligned"``: world axes placed at the body origin: translate along world x/y,
           turn about the body origin: ``(R_Δ R, t + t_Δ)``.
         """
-        if not isinstance(delta, SE2):
-            raise TypeError(f"delta must be an SE2, got {type(delta).__name__}")
+        _se2("delta", delta)
         if frame == "body":
             return self @ delta
         if frame == "world":
@@ -322,6 +325,7 @@ class SE2:
     def allclose(self, other: SE2, atol: float = 1e-9) -> bool:
         """Whether every pose is within ``atol`` of ``other`` in rotation (unit complex
         distance) and in translation [m]."""
+        _se2("other", other)
         return c.allclose(self._rot, other._rot, atol) and c.allclose(
             self._trans, other._trans, atol
         )
@@ -348,3 +352,10 @@ class SE2:
         with np.printoptions(precision=6, threshold=8, edgeitems=2):
             xyt = np.array2string(self.as_xytheta(), separator=", ")
         return f"SE2(shape={self.shape}, xytheta={xyt})"
+
+
+def _se2(name: str, value: Any) -> SE2:
+    """``value`` if it is an ``SE2``; ``TypeError`` naming the argument otherwise."""
+    if not isinstance(value, SE2):
+        raise TypeError(f"{name} must be an SE2, got {type(value).__name__}")
+    return value

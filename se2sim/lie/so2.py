@@ -77,6 +77,7 @@ class SO2:
     # -- accessors ------------------------------------------------------------------------
     @property
     def shape(self) -> tuple[int, ...]:
+        """Batch shape, like a numpy array's (``()`` for a single rotation)."""
         return c.shape_of(self._z)
 
     @property
@@ -104,6 +105,7 @@ class SO2:
         return c.complex_to_points(self._z * z)
 
     def inverse(self) -> SO2:
+        """``R⁻¹ = Rᵀ`` (as ``conj(z) / |z|²``, exact also for a slightly drifted ``z``)."""
         z = self._z
         return SO2._make(z.conjugate() / (z.real * z.real + z.imag * z.imag))
 

@@ -127,6 +127,7 @@ class CameraConfig:
     max_range: float = 2.0
 
     def mount(self) -> CameraMount:
+        """The ``CameraMount`` this describes."""
         return CameraMount(SE2.from_xytheta(self.x, self.y, self.theta), self.fov, self.max_range)
 
     def __post_init__(self) -> None:
@@ -247,12 +248,15 @@ class WorldConfig:
         return cls.from_toml(Path(path).read_text(encoding="utf-8"))
 
     def to_dict(self) -> dict[str, Any]:
+        """Nested plain dict (what ``from_dict`` reads)."""
         return dataclasses.asdict(self)
 
     def to_toml(self) -> str:
+        """TOML text (what ``from_toml`` reads; stored in every recording)."""
         return tomli_w.dumps(_lists(self.to_dict()))
 
     def replace(self, **changes: Any) -> WorldConfig:
+        """A copy with some fields changed (validated like a new config)."""
         return dataclasses.replace(self, **changes)
 
 

@@ -44,9 +44,11 @@ SETTLE_SUBSTEPS = 2  # substeps aiming at the final pose that end every control 
 class StepObserver(Protocol):
     """Something that watches a world, e.g. ``se2sim.record.Recorder``."""
 
-    def on_reset(self, world: World) -> None: ...
+    def on_reset(self, world: World) -> None:
+        """Called after every successful ``World.reset`` (the constructor's included)."""
 
-    def on_step(self, world: World, result: StepResult) -> None: ...
+    def on_step(self, world: World, result: StepResult) -> None:
+        """Called after every ``World.step`` with its result."""
 
 
 @dataclass(frozen=True)
@@ -116,6 +118,7 @@ class World:
 
     @property
     def T_robot_camera(self) -> SE2:
+        """The camera mount: camera pose in the robot frame."""
         return self.mount.T_robot_camera
 
     def observe(self) -> Observation:

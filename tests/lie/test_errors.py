@@ -283,3 +283,12 @@ def test_from_rotation_translation_checks_its_arguments() -> None:
         SE2.from_rotation_translation(0.3, [1.0, 2.0])  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"^translation must have shape \(\.\.\., 2\)"):
         SE2.from_rotation_translation(SO2.identity(), [1.0, 2.0, 3.0])
+
+
+@pytest.mark.parametrize("call", [
+    lambda T: T.rminus("pose"), lambda T: T.lminus(3), lambda T: T.allclose(None),
+    lambda T: SE2.interpolate(T, [0, 0, 0], 0.5),
+])
+def test_a_non_se2_argument_is_a_type_error_naming_it(call) -> None:
+    with pytest.raises(TypeError, match=r"(other|T1) must be an SE2, got"):
+        call(SE2.identity())
