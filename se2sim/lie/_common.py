@@ -18,6 +18,7 @@ import numpy as np
 
 PI = math.pi
 Scalar = complex | np.ndarray  # a single element's part, or a batch of them
+FloatOrArray = Any  # a float for a single element, a float64 array of its shape for a batch
 
 
 def as_float_array(name: str, value: Any) -> np.ndarray:

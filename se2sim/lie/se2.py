@@ -17,8 +17,10 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from se2sim.lie import _common as c
+from se2sim.lie._common import FloatOrArray
 from se2sim.lie.so2 import SO2
 
 FRAMES = ("body", "world", "aligned")
@@ -35,7 +37,7 @@ class SE2:
     _rot: c.Scalar
     _trans: c.Scalar
 
-    def __init__(self, params: Any) -> None:
+    def __init__(self, params: ArrayLike) -> None:
         """From parameters ``(..., 4)`` = ``(cos θ, sin θ, x, y)``; ``|(cos, sin)| = 1`` ± 1e-9."""
         p = c.as_float_array("params", params)
         c.check_shape("params", p, (4,))
@@ -64,7 +66,7 @@ class SE2:
         return cls._make(np.ones(shape, np.complex128), np.zeros(shape, np.complex128))
 
     @classmethod
-    def from_xytheta(cls, x: Any, y: Any, theta: Any) -> SE2:
+    def from_xytheta(cls, x: ArrayLike, y: ArrayLike, theta: ArrayLike) -> SE2:
         """Pose at ``(x, y)`` [m] with heading ``theta`` [rad]; arrays broadcast to a batch."""
         x = c.float_or_array("x", x)
         y = c.float_or_array("y", y)
@@ -80,7 +82,7 @@ class SE2:
         return cls._make(c.unit_from_angle(theta), x + 1j * y)
 
     @classmethod
-    def from_rotation_translation(cls, rotation: SO2, translation: Any) -> SE2:
+    def from_rotation_translation(cls, rotation: SO2, translation: ArrayLike) -> SE2:
         """From an ``SO2`` and translations ``(..., 2)`` [m], broadcast together."""
         if not isinstance(rotation, SO2):
             raise TypeError(f"rotation must be an SO2, got {type(rotation).__name__}")
@@ -90,7 +92,7 @@ class SE2:
         return cls._make(rot, trans)
 
     @classmethod
-    def from_matrix(cls, M: Any, atol: float = 1e-9) -> SE2:
+    def from_matrix(cls, M: ArrayLike, atol: float = 1e-9) -> SE2:
         """From homogeneous matrices ``(..., 3, 3)``.
 
         Checks the shape, finiteness, the last row ``(0, 0, 1)``, ``det R = +1`` and
@@ -106,27 +108,27 @@ class SE2:
         return cls._make(c.unit_from_matrix(R), A[..., 0, 2] + 1j * A[..., 1, 2])
 
     @classmethod
-    def trans(cls, x: Any, y: Any) -> SE2:
+    def trans(cls, x: ArrayLike, y: ArrayLike) -> SE2:
         """Pure translation by ``(x, y)`` [m] (the lecture's T_t)."""
         return cls.from_xytheta(x, y, 0.0)
 
     @classmethod
-    def trans_x(cls, d: Any) -> SE2:
+    def trans_x(cls, d: ArrayLike) -> SE2:
         """Translation by ``d`` [m] along x (the lecture's T_x(d))."""
         return cls.from_xytheta(d, 0.0, 0.0)
 
     @classmethod
-    def trans_y(cls, d: Any) -> SE2:
+    def trans_y(cls, d: ArrayLike) -> SE2:
         """Translation by ``d`` [m] along y (the lecture's T_y(d))."""
         return cls.from_xytheta(0.0, d, 0.0)
 
     @classmethod
-    def rot(cls, theta: Any) -> SE2:
+    def rot(cls, theta: ArrayLike) -> SE2:
         """Rotation by ``theta`` [rad] about the origin (the lecture's T_θ(θ))."""
         return cls.from_xytheta(0.0, 0.0, theta)
 
     @classmethod
-    def exp(cls, xi: Any) -> SE2:
+    def exp(cls, xi: ArrayLike) -> SE2:
         """Exponential map of tangent vectors ``xi = (vx, vy, ω)`` ``(..., 3)`` [m, m, rad]."""
         arr = xi if type(xi) is np.ndarray and xi.dtype == np.float64 else \
             c.as_float_array("xi", xi)
@@ -158,7 +160,7 @@ class SE2:
         return cls._make(rot, trans)
 
     @staticmethod
-    def interpolate(T0: SE2, T1: SE2, t: Any) -> SE2:
+    def interpolate(T0: SE2, T1: SE2, t: ArrayLike) -> SE2:
         """Geodesic ``T0 @ Exp(t · Log(T0⁻¹ T1))`` for ``t`` in [0, 1] (array ``t`` batches)."""
         _se2("T0", T0)
         _se2("T1", T1)
@@ -175,17 +177,17 @@ class SE2:
         return c.shape_of(self._rot)
 
     @property
-    def x(self) -> Any:
+    def x(self) -> FloatOrArray:
         """x of the translation [m]."""
         return self._trans.real
 
     @property
-    def y(self) -> Any:
+    def y(self) -> FloatOrArray:
         """y of the translation [m]."""
         return self._trans.imag
 
     @property
-    def theta(self) -> Any:
+    def theta(self) -> FloatOrArray:
         """Heading in (-π, π] [rad]."""
         return c.angle_of(self._rot)
 
@@ -283,11 +285,11 @@ class SE2:
         A[..., 2, 2] = 1.0
         return A
 
-    def rplus(self, xi: Any) -> SE2:
+    def rplus(self, xi: ArrayLike) -> SE2:
         """Body-frame increment ``T ⊕ ξ = T @ Exp(ξ)``."""
         return self @ SE2.exp(xi)
 
-    def lplus(self, xi: Any) -> SE2:
+    def lplus(self, xi: ArrayLike) -> SE2:
         """World-frame increment ``ξ ⊕ T = Exp(ξ) @ T``."""
         return SE2.exp(xi) @ self
 

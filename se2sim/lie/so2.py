@@ -6,8 +6,10 @@ from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from se2sim.lie import _common as c
+from se2sim.lie._common import FloatOrArray
 
 
 class SO2:
@@ -21,7 +23,7 @@ class SO2:
     __slots__ = ("_z",)
     _z: c.Scalar
 
-    def __init__(self, params: Any) -> None:
+    def __init__(self, params: ArrayLike) -> None:
         """From parameters ``(..., 2)`` = ``(cos θ, sin θ)``; their norm must be 1 within 1e-9."""
         p = c.as_float_array("params", params)
         c.check_shape("params", p, (2,))
@@ -47,12 +49,12 @@ class SO2:
         return cls._make(np.ones(shape, dtype=np.complex128))
 
     @classmethod
-    def from_angle(cls, theta: Any) -> SO2:
+    def from_angle(cls, theta: ArrayLike) -> SO2:
         """Rotation by ``theta`` [rad] (float or array; an array makes a batch)."""
         return cls._make(c.unit_from_angle(c.float_or_array("theta", theta)))
 
     @classmethod
-    def from_matrix(cls, R: Any, atol: float = 1e-9) -> SO2:
+    def from_matrix(cls, R: ArrayLike, atol: float = 1e-9) -> SO2:
         """From rotation matrices ``(..., 2, 2)``; checks shape, det = +1 and orthonormality.
 
         The input is projected to the nearest rotation (errors up to ``atol`` are accepted).
@@ -63,7 +65,7 @@ class SO2:
         return cls._make(c.unit_from_matrix(M))
 
     @classmethod
-    def exp(cls, omega: Any) -> SO2:
+    def exp(cls, omega: ArrayLike) -> SO2:
         """Exponential map: the rotation by angle ``omega`` [rad]."""
         return cls.from_angle(omega)
 
@@ -81,7 +83,7 @@ class SO2:
         return c.shape_of(self._z)
 
     @property
-    def angle(self) -> Any:
+    def angle(self) -> FloatOrArray:
         """Rotation angle in (-π, π] [rad]: a float, or an array of ``shape``."""
         return c.angle_of(self._z)
 
@@ -109,7 +111,7 @@ class SO2:
         z = self._z
         return SO2._make(z.conjugate() / (z.real * z.real + z.imag * z.imag))
 
-    def log(self) -> Any:
+    def log(self) -> FloatOrArray:
         """Logarithm: the angle ω in (-π, π] [rad]."""
         return self.angle
 
