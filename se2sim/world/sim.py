@@ -345,8 +345,9 @@ class _ContactLog:
         self.touched = True
         j = arbiter.total_impulse.length
         self.impulse += j
-        robot_first = arbiter.shapes[0].collision_type == ROBOT_TYPE
-        other = arbiter.shapes[1 if robot_first else 0]
+        first, second = arbiter.shapes  # (each access builds new wrappers: read once)
+        robot_first = first.collision_type == ROBOT_TYPE
+        other = second if robot_first else first
         n = arbiter.normal
         sign = 1.0 if robot_first else -1.0
         if other.collision_type == STATIC_TYPE:
