@@ -106,8 +106,6 @@ class Recorder:
         self._extra_properties = dict(properties or {})
         recording_id = f"{re.sub(r'[^A-Za-z0-9_-]+', '_', name)}-{uuid.uuid4().hex[:12]}"
         self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
-        self._blueprint_sent = False
-        self._scene_logged = False
         self._closed = False
         self._warned_closed = False
         self._row = -1  # index on the `step` timeline of the last row
@@ -315,8 +313,9 @@ class Recorder:
         params = poses.params  # (n, 4) cos, sin, x, y
         delta = np.full((len(params), 4), np.nan)  # NaN on reset rows
         is_cmd = np.array([d is not None for d in r["delta"]])
-        if is_cmd.any():
-            delta[is_cmd] = SE2.stack([d for d in r["delta"] if d is not None]).params
+        deltas = SE2.stack([d for d in r["delta"] if d is not None]) if is_cmd.any() else None
+        if deltas is not None:
+            delta[is_cmd] = deltas.params
         frame = np.asarray(r["frame"], dtype=str)
         contact = np.asarray(r["contact"], dtype=np.float64)
         # One entity for all exact values: a file cut by a crash holds whole rows only.
@@ -351,10 +350,9 @@ class Recorder:
         for i in range(obstacles.shape[1] if obstacles.shape[1:] else 0):
             ob = obstacles[:, i]
             send(f"world/obstacles/movable/{i}", idx, _transform_columns(ob.x, ob.y, ob.theta))
-        if is_cmd.any():
+        if deltas is not None:
             cmd_idx = self._indexes(np.asarray(r["row"])[is_cmd],
                                     np.asarray(r["sim_ns"])[is_cmd])
-            deltas = SE2(delta[is_cmd])
             for k, values in (("x", deltas.x), ("y", deltas.y), ("theta", deltas.theta)):
                 send(f"plots/command/{k}", cmd_idx, rr.Scalars.columns(scalars=values))
             send("plots/contact", cmd_idx, rr.Scalars.columns(scalars=contact[is_cmd]))
