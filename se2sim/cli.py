@@ -15,6 +15,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from se2sim import __version__
+
 DEMO_SCENARIOS = ("body_vs_world", "camera", "walls")
 
 
@@ -89,7 +91,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _seed(text: str) -> int:
-    value = int(text)
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 0, got {text!r}") from None
     if value < 0:
         raise argparse.ArgumentTypeError(f"must be ≥ 0, got {value}")
     return value
@@ -108,13 +113,22 @@ def cmd_replay(args: argparse.Namespace) -> int:
         report = replay.check(rec, progress=rec.steps >= 2000)
         print(report)
         status = 0 if report.ok else 1
+        recorded = rec.properties.get("se2sim_version", "?")
+        if not report.ok and recorded != __version__:
+            print(f"  (recorded with se2sim {recorded}, re-simulated with {__version__}: "
+                  "the physics may have changed between the two)")
     try:
         if args.export:
             print(f"exported {replay.export(rec, args.export)}")
         if args.plot:
             from se2sim import plot
 
-            print(f"plotted {plot.recording_figure(rec, Path(args.plot))}")
+            out = Path(args.plot)
+            if out.suffix != ".png":
+                return _fail(f"--plot file must end in .png, got {out.name!r}")
+            if not out.parent.is_dir():
+                return _fail(f"cannot write {out}: no such folder {out.parent}")
+            print(f"plotted {plot.recording_figure(rec, out)}")
     except ValueError as err:
         return _fail(str(err))
     except OSError as err:

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from se2sim import __version__
 from se2sim.lie import SE2
 from se2sim.motion import Command, Frame, Target, Trajectory
 from se2sim.record import PROPERTIES
@@ -159,7 +160,12 @@ def load(path: str | Path) -> Recording:
             raise RecordingError(f"{path}: cut before its world config was written (a crash "
                                  "at the very start?)")
         raise RecordingError(f"{path}: not an se2sim recording (no world config property)")
-    config = WorldConfig.from_toml(props["config_toml"])
+    try:
+        config = WorldConfig.from_toml(props["config_toml"])
+    except ValueError as err:
+        raise RecordingError(f"{path}: its world config is not valid for se2sim "
+                             f"{__version__} (recorded with se2sim "
+                             f"{props.get('se2sim_version', '?')}): {err}") from None
     if not batches:
         why = "it was cut before its first step" if truncated else "it holds no steps"
         raise RecordingError(f"{path}: no steps to read ({why})")

@@ -219,6 +219,24 @@ def test_plot_draws_the_recorded_trajectory(capsys, good, tmp_path):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
 
 
+@pytest.mark.parametrize("name", ["no/such/folder/out.png", "out.jpg", "noext"])
+def test_plot_to_a_bad_path_is_a_one_line_error(capsys, good, tmp_path, name):
+    code, _, err = run(capsys, str(good[0]), "--plot", str(tmp_path / name))
+    assert_one_line_error(code, err)
+    assert not list(tmp_path.glob("**/*.png"))
+
+
+def test_a_stored_config_that_is_no_longer_valid_is_a_one_line_error(capsys, good, tmp_path):
+    def invalid(config: WorldConfig) -> WorldConfig:
+        object.__setattr__(config, "collision_slop", 0.5)  # what an older release allowed
+        return config
+
+    old = rewrite_config(good[0], tmp_path / "old.rrd", invalid)
+    code, _, err = run(capsys, str(old))
+    assert_one_line_error(code, err)
+    assert "world config is not valid for se2sim" in err and "collision_slop" in err
+
+
 def test_view_without_a_display_says_how_to_view(capsys, good, monkeypatch):
     for name in ("DISPLAY", "WAYLAND_DISPLAY"):
         monkeypatch.delenv(name, raising=False)

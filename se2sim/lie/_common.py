@@ -23,6 +23,8 @@ FloatOrArray = Any  # a float for a single element, a float64 array of its shape
 
 def as_float_array(name: str, value: Any) -> np.ndarray:
     """``value`` as a finite float64 array; ``ValueError`` naming ``name`` otherwise."""
+    if value is None:
+        raise ValueError(f"{name} must be numeric, got None")
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as err:
@@ -119,6 +121,14 @@ def check_shape(name: str, arr: np.ndarray, tail: tuple[int, ...]) -> None:
     if arr.shape[arr.ndim - len(tail):] != tail or arr.ndim < len(tail):
         want = "(..., " + ", ".join(map(str, tail)) + ")"
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
+
+
+def check_tolerance(atol: Any) -> float:
+    """``atol`` as a finite float ≥ 0; ``ValueError`` naming it otherwise."""
+    if not (isinstance(atol, (int, float)) and not isinstance(atol, bool)
+            and math.isfinite(atol) and atol >= 0):
+        raise ValueError(f"atol must be a finite tolerance ≥ 0, got {atol!r}")
+    return float(atol)
 
 
 def check_rotation_block(name: str, R: np.ndarray, atol: float) -> None:

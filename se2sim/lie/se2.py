@@ -98,6 +98,7 @@ class SE2:
         Checks the shape, finiteness, the last row ``(0, 0, 1)``, ``det R = +1`` and
         ``|RᵀR − I| ≤ atol``; the rotation is then projected exactly onto SO(2).
         """
+        atol = c.check_tolerance(atol)
         A = c.as_float_array("M", M)
         c.check_shape("M", A, (3, 3))
         row_err = float(np.max(np.abs(A[..., 2, :] - (0.0, 0.0, 1.0)), initial=0.0))

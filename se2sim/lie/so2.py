@@ -59,6 +59,7 @@ class SO2:
 
         The input is projected to the nearest rotation (errors up to ``atol`` are accepted).
         """
+        atol = c.check_tolerance(atol)
         M = c.as_float_array("R", R)
         c.check_shape("R", M, (2, 2))
         c.check_rotation_block("R", M, atol)

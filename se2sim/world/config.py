@@ -159,7 +159,9 @@ class WorldConfig:
     overlap [m]; ``max_delta_translation`` [m] and ``max_delta_rotation`` [rad]: the largest
     delta one step accepts; ``skip_free_steps``: a step that provably touches nothing (no
     shape within its reach, every movable obstacle at rest) skips the physics and lands on
-    the analytic target, which is where the simulated step ends too.
+    the analytic target, which is where the simulated step ends too (pymunk's contact
+    caches do not advance, so a later contact with a movable obstacle may resolve slightly
+    differently than with skipping off; results stay deterministic).
     """
 
     arena: tuple[float, float] = (4.0, 4.0)
@@ -198,8 +200,9 @@ class WorldConfig:
         _check(_finite(self.dt) and self.dt > 0, f"dt must be positive [s], got {self.dt}")
         _check(isinstance(self.substeps, int) and self.substeps >= 1,
                f"substeps must be an integer ≥ 1, got {self.substeps!r}")
-        _check(isinstance(self.solver_iterations, int) and self.solver_iterations >= 1,
-               f"solver_iterations must be an integer ≥ 1, got {self.solver_iterations!r}")
+        _check(isinstance(self.solver_iterations, int) and 1 <= self.solver_iterations <= 10_000,
+               f"solver_iterations must be an integer in [1, 10000], got "
+               f"{self.solver_iterations!r}")
         for name in ("max_substep_motion", "collision_slop", "max_delta_translation",
                      "max_delta_rotation"):
             value = getattr(self, name)
@@ -236,6 +239,8 @@ class WorldConfig:
     @classmethod
     def from_toml(cls, text: str) -> WorldConfig:
         """From TOML text (as written by ``to_toml``)."""
+        if not isinstance(text, str):
+            raise TypeError(f"text must be TOML text (a str), got {type(text).__name__}")
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:

@@ -169,8 +169,9 @@ class Scene:
         return worst
 
     def check_obstacles(self) -> None:
-        """``ValueError`` if an obstacle lies outside the arena or overlaps a wall or another
-        obstacle (pymunk would push them apart on the first step)."""
+        """``ValueError`` if an obstacle lies outside the arena, or a movable one overlaps a
+        wall or another obstacle (pymunk would push them apart on the first step; fixed
+        obstacles may overlap each other and the walls, e.g. to build an L shape)."""
         w, h = self.config.arena
         obstacle_shapes = [shape for shape, label in self.labels.items()
                            if label.startswith("obstacle")]
@@ -181,6 +182,8 @@ class Scene:
             if self.config.walls and (abs(centre.x) > 0.5 * w or abs(centre.y) > 0.5 * h):
                 raise ValueError(f"config: {label} at ({centre.x:g}, {centre.y:g}) is outside "
                                  f"the {w:g} m × {h:g} m arena")
+            if shape.body.body_type == pymunk.Body.STATIC:
+                continue
             overlap = self.deepest_overlap(shape)
             if overlap is not None:
                 raise ValueError(f"config: {label} overlaps the {overlap[0]} by "

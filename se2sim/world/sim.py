@@ -89,6 +89,8 @@ class World:
     def __init__(self, config: WorldConfig | None = None,
                  recorder: StepObserver | None = None, start: SE2 | None = None) -> None:
         """``start``: the first pose (default: the origin), as with ``reset(start)``."""
+        if config is not None and not isinstance(config, WorldConfig):
+            raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
         self.config = config if config is not None else WorldConfig()
         self.mount = self.config.camera.mount()
         self.landmarks = np.array(self.config.landmarks, dtype=np.float64).reshape(-1, 2)
@@ -174,7 +176,9 @@ class World:
         """``ValueError`` unless ``delta`` is one finite rigid motion within the per-step
         limits."""
         if not isinstance(delta, SE2) or delta.shape != ():
-            raise ValueError(f"delta must be a single SE2 pose, got {delta!r}")
+            what = f"an SE2 of shape {delta.shape}" if isinstance(delta, SE2) else \
+                type(delta).__name__
+            raise ValueError(f"delta must be a single SE2 pose, got {what}")
         c, s, x, y = delta.params.tolist()
         if not all(map(math.isfinite, (c, s, x, y))):
             raise ValueError(f"delta must be finite, got {delta}")

@@ -292,3 +292,16 @@ def test_from_rotation_translation_checks_its_arguments() -> None:
 def test_a_non_se2_argument_is_a_type_error_naming_it(call) -> None:
     with pytest.raises(TypeError, match=r"(other|T1) must be an SE2, got"):
         call(SE2.identity())
+
+
+@pytest.mark.parametrize("atol", [float("nan"), -1.0, "x", float("inf")])
+def test_from_matrix_rejects_a_bad_tolerance(atol) -> None:
+    with pytest.raises(ValueError, match="atol must be a finite tolerance ≥ 0"):
+        SE2.from_matrix(np.eye(3), atol=atol)
+    with pytest.raises(ValueError, match="atol must be a finite tolerance ≥ 0"):
+        SO2.from_matrix(np.eye(2), atol=atol)
+
+
+def test_none_is_not_numeric() -> None:
+    with pytest.raises(ValueError, match="y must be numeric, got None"):
+        SE2.from_xytheta(0.0, None, 0.0)
