@@ -18,7 +18,9 @@ How a control step works (``World.step``):
    motion equals the group result bit for bit. Contact: the pose is read back from pymunk.
 5. A step that provably touches nothing — no shape within the reach of its path and every
    movable obstacle at rest — skips 1–3 (``config.skip_free_steps``): it would end on the
-   analytic target anyway. ``StepResult.substeps`` is then 0.
+   analytic target anyway. ``StepResult.substeps`` is then 0. (pymunk's contact caches do
+   not advance in a skipped step, so a later contact with a movable obstacle can resolve
+   slightly differently than with skipping off; with fixed obstacles only it cannot.)
 
 Time per control step is exactly ``config.dt``, split into ``n + 2`` equal substeps.
 """
@@ -222,7 +224,7 @@ class World:
         else:
             pos, angle = robot.position, robot.angle
             # The snapped angle depends on the start angle only, so a skipped and a
-            # simulated free step leave pymunk in the same state.
+            # simulated free step leave the robot body in the same state.
             snapped = angle0 + _wrap(commanded.theta - angle0)
             if substeps:
                 snap_error = max(abs(pos.x - commanded.x), abs(pos.y - commanded.y),
