@@ -57,7 +57,8 @@ from se2sim.lie import SE2
 from se2sim.outlines import box_outline, fov_wedge, obstacle_outline
 
 if TYPE_CHECKING:
-    from se2sim.world import StepResult, World
+    from se2sim.camera import CameraMount
+    from se2sim.world import EpisodeStart, StepResult, WorldConfig
 
 APPLICATION_ID = "se2sim"
 PROPERTIES = "se2sim"  # recording-property entity holding scenario, config, version, argv
@@ -114,7 +115,9 @@ class Recorder:
         self._last_time = 0.0  # [s] episode time of the last row
         self._last_sim_ns = 0
         self._last_xy: tuple[float, float] | None = None
-        self._world: World | None = None
+        self._config: WorldConfig | None = None
+        self._mount: CameraMount | None = None
+        self._landmarks = np.zeros((0, 2))
         self._pending_reset: tuple[SE2, SE2] | None = None
         self._last_episode = -1
         self._clear_buffers()
@@ -128,17 +131,17 @@ class Recorder:
         self.close()
 
     # -- world observer -------------------------------------------------------------------
-    def on_reset(self, world: World) -> None:
+    def on_reset(self, start: EpisodeStart) -> None:
         """A new episode: log the scene once, then the start pose as a row."""
         if self._closed_warning():
             return
-        if self._world is None:
-            self._open(world)
-        elif world is not self._world:
+        if self._config is None:
+            self._open(start.config)
+        elif start.config != self._config:
             raise ValueError("a Recorder records one world; make a new Recorder for another")
         # The start row waits for the episode's first step: a reset that is followed by
         # another reset (World's constructor resets, then the user does) leaves no episode.
-        self._pending_reset = (world.pose, world.obstacle_poses())
+        self._pending_reset = (start.pose, start.obstacle_poses)
 
     def _start_episode(self) -> None:
         assert self._pending_reset is not None
@@ -149,14 +152,13 @@ class Recorder:
         self._episode += 1
         self._add_row(pose, 0.0, obstacles, None, "", "", False)
 
-    def on_step(self, world: World, result: StepResult) -> None:
+    def on_step(self, result: StepResult) -> None:
         """One control step: buffer its pose, command, contact and drawing."""
         if self._closed_warning():
             return
         if self._pending_reset is not None:
             self._start_episode()
-        cmd = world.last_command
-        assert cmd is not None
+        cmd = result.command
         self._add_row(result.pose, result.time, result.obstacle_poses,
                       cmd.delta, cmd.frame.value, cmd.target.value, result.contact)
         if (len(self._rows["row"]) >= self.flush_every
@@ -189,23 +191,25 @@ class Recorder:
         values.append(float(value))
 
     # -- writing ----------------------------------------------------------------------------
-    def _open(self, world: World) -> None:
-        self._world = world
-        self.stream.save(self.path, default_blueprint=self._blueprint(world))
+    def _open(self, config: WorldConfig) -> None:
+        self._config = config
+        self._mount = config.camera.mount()
+        self._landmarks = np.array(config.landmarks, dtype=np.float64).reshape(-1, 2)
+        self.stream.save(self.path, default_blueprint=self._blueprint(config))
         props = {
             "scenario": self.name,
-            "config_toml": world.config.to_toml(),
+            "config_toml": config.to_toml(),
             "se2sim_version": __version__,
             "command_line": shlex.join(sys.argv),
             **self._extra_properties,
         }
         self.stream.send_property(PROPERTIES, rr.AnyValues(**props))  # type: ignore[arg-type]
-        self._log_scene(world)
+        self._log_scene(config)
         self.stream.flush()  # the config and the scene reach the file before any step
 
-    def _blueprint(self, world: World) -> rrb.Blueprint:
-        w, h = world.config.arena
-        t = world.config.wall_thickness if world.config.walls else 0.0
+    def _blueprint(self, config: WorldConfig) -> rrb.Blueprint:
+        w, h = config.arena
+        t = config.wall_thickness if config.walls else 0.0
         trail = rrb.VisibleTimeRanges(
             timeline="step",
             start=rrb.TimeRangeBoundary.infinite(),
@@ -235,9 +239,8 @@ class Recorder:
             collapse_panels=True,
         )
 
-    def _log_scene(self, world: World) -> None:
+    def _log_scene(self, cfg: WorldConfig) -> None:
         log = self.stream.log
-        cfg = world.config
         log("world", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
         if cfg.walls:
             w, h = cfg.arena
@@ -255,17 +258,18 @@ class Recorder:
             log(f"world/obstacles/movable/{i}/shape",
                 rr.LineStrips2D([obstacle_outline(o, SE2.identity())], colors=BLUE,
                                 radii=0.008), static=True)
-        if len(world.landmarks):
-            log("world/landmarks", rr.Points2D(world.landmarks, radii=0.04, colors=GREY),
+        if len(self._landmarks):
+            log("world/landmarks", rr.Points2D(self._landmarks, radii=0.04, colors=GREY),
                 static=True)
         rc = cfg.robot
         log("world/robot/footprint",
             rr.LineStrips2D([box_outline(SE2.identity(), (rc.length, rc.width))], colors=WHITE,
                             radii=0.01), static=True)
         log("world/robot/axes", _axes(AXIS_LENGTH, radius=0.01), static=True)
-        log("world/robot/camera", _transform(world.T_robot_camera), static=True)
+        assert self._mount is not None
+        log("world/robot/camera", _transform(self._mount.T_robot_camera), static=True)
         log("world/robot/camera/axes", _axes(0.7 * AXIS_LENGTH, radius=0.007), static=True)
-        log("world/robot/camera/fov", rr.LineStrips2D([fov_wedge(world.mount.fov, 0.5)],
+        log("world/robot/camera/fov", rr.LineStrips2D([fov_wedge(self._mount.fov, 0.5)],
                                                       colors=BLUE, radii=0.005), static=True)
 
     def _clear_buffers(self) -> None:
@@ -291,7 +295,7 @@ class Recorder:
 
     def flush(self) -> None:
         """Send the buffered steps to the file now."""
-        if self._world is None or not self._rows["row"]:
+        if self._config is None or not self._rows["row"]:
             return
         self._send_rows()
         self._send_scalars()
@@ -305,7 +309,6 @@ class Recorder:
                 rr.TimeColumn("sim_time", duration=np.asarray(sim_ns, dtype="timedelta64[ns]"))]
 
     def _send_rows(self) -> None:
-        assert self._world is not None
         r = self._rows
         send = self.stream.send_columns
         idx = self._indexes(r["row"], r["sim_ns"])
@@ -340,9 +343,9 @@ class Recorder:
         send("world/trajectory", idx, rr.LineStrips2D.columns(
             strips=np.stack([previous, xy], axis=1), colors=[GOLD] * len(xy),
             radii=[0.01] * len(xy)))
-        world = self._world
-        if len(world.landmarks):
-            visible = world.mount.visible(poses, world.landmarks)  # (n, M)
+        if len(self._landmarks):
+            assert self._mount is not None
+            visible = self._mount.visible(poses, self._landmarks)  # (n, M)
             colors = np.where(visible.reshape(-1, 1), np.array(GREEN), np.array(GREY))
             send("world/landmarks", idx, rr.Points2D.columns(
                 colors=colors.astype(np.uint8)).partition([visible.shape[1]] * len(visible)))
@@ -364,7 +367,7 @@ class Recorder:
                 rr.Scalars.columns(scalars=np.asarray(values, dtype=np.float64)))
 
     def _require_open(self) -> None:
-        if self._world is None:
+        if self._config is None:
             raise RuntimeError("the recorder has no world yet: pass it as World(recorder=...)")
 
     def close(self) -> None:
@@ -375,7 +378,7 @@ class Recorder:
         atexit.unregister(self.close)
         if self._pending_reset is not None and self._row < 0:
             self._start_episode()  # a recording of a reset only still holds its start pose
-        if self._world is not None:
+        if self._config is not None:
             self.flush()
         self.stream.disconnect()
 

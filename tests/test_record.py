@@ -140,8 +140,9 @@ def test_constructor_reset_then_user_reset_gives_one_episode(tmp_path):
 def test_recorder_rejects_a_second_world(tmp_path):
     with Recorder(path=tmp_path / "two.rrd") as rec:
         World(WorldConfig(), recorder=rec)
+        World(WorldConfig(), recorder=rec)  # the same world again: one config, one recording
         with pytest.raises(ValueError, match="one world"):
-            World(WorldConfig(), recorder=rec)
+            World(WorldConfig(walls=False), recorder=rec)
 
 
 def test_a_trailing_reset_leaves_no_empty_episode(tmp_path):

@@ -1,10 +1,11 @@
 """The physics world (pymunk): configuration and simulation. The only pymunk importer."""
 
 from se2sim.world.config import CameraConfig, Obstacle, RobotConfig, WorldConfig
-from se2sim.world.sim import StepObserver, StepResult, World
+from se2sim.world.sim import EpisodeStart, StepObserver, StepResult, World
 
 __all__ = [
     "CameraConfig",
+    "EpisodeStart",
     "Obstacle",
     "RobotConfig",
     "StepObserver",

@@ -43,13 +43,24 @@ from se2sim.world.scene import ROBOT_TYPE, STATIC_TYPE, Scene
 SETTLE_SUBSTEPS = 2  # substeps aiming at the final pose that end every control step
 
 
-class StepObserver(Protocol):
-    """Something that watches a world, e.g. ``se2sim.record.Recorder``."""
+@dataclass(frozen=True)
+class EpisodeStart:
+    """What a reset did: the world's ``config`` (static for the world's life), the robot's
+    start ``pose`` ``T_world_robot`` and the movable obstacles' ``obstacle_poses`` ``(k,)``."""
 
-    def on_reset(self, world: World) -> None:
+    config: WorldConfig
+    pose: SE2
+    obstacle_poses: SE2
+
+
+class StepObserver(Protocol):
+    """Something that watches a world, e.g. ``se2sim.record.Recorder``: it is handed data
+    (``EpisodeStart``, ``StepResult``), never the world itself."""
+
+    def on_reset(self, start: EpisodeStart) -> None:
         """Called after every successful ``World.reset`` (the constructor's included)."""
 
-    def on_step(self, world: World, result: StepResult) -> None:
+    def on_step(self, result: StepResult) -> None:
         """Called after every ``World.step`` with its result."""
 
 
@@ -57,8 +68,9 @@ class StepObserver(Protocol):
 class StepResult:
     """What one control step did.
 
-    ``pose``: ``T_world_robot`` after the step; ``commanded``: the exact target pose of the
-    command; ``contact``: whether the robot touched anything during the step;
+    ``command``: the command that was stepped (delta, frame, target); ``pose``:
+    ``T_world_robot`` after the step; ``commanded``: the exact target pose of the command;
+    ``contact``: whether the robot touched anything during the step;
     ``contact_normal``: ``(2,)`` world-frame unit normal of the strongest contact, pointing
     from the robot into what it touched (zeros without contact); ``contact_impulse``: total
     contact impulse on the robot [N·s]; ``obstacle_poses``: ``(k,)`` poses of the movable
@@ -69,6 +81,7 @@ class StepResult:
     this step (1 for the first); ``time``: simulated time after it [s].
     """
 
+    command: Command
     pose: SE2
     commanded: SE2
     contact: bool
@@ -97,7 +110,6 @@ class World:
         self.mount = self.config.camera.mount()
         self.landmarks = np.array(self.config.landmarks, dtype=np.float64).reshape(-1, 2)
         self.recorder = recorder
-        self.last_command: Command | None = None
         self._goal = (0.0, 0.0, 0.0)
         self._pressed: list[tuple[float, float]] = []  # fixed contact normals, last substep
         self._speed_cap = (math.inf, math.inf)
@@ -168,9 +180,8 @@ class World:
         self._pose = T
         self.step_count = 0
         self.time = 0.0
-        self.last_command = None
         if self.recorder is not None:
-            self.recorder.on_reset(self)
+            self.recorder.on_reset(EpisodeStart(self.config, T, self.obstacle_poses()))
         return T
 
     # -- stepping -------------------------------------------------------------------------
@@ -205,7 +216,6 @@ class World:
         frame = Frame.parse(frame)
         target = Target.parse(target)
         T_start = self._pose
-        self.last_command = Command(delta, frame, target)
         commanded = target_pose(T_start, delta, frame, target, self.T_robot_camera)
         xi = delta.log()
         reach = self._reach(T_start, xi, frame, target)
@@ -234,6 +244,7 @@ class World:
         self.step_count += 1
         self.time = self.step_count * self.config.dt
         result = StepResult(
+            command=Command._trusted(delta, frame, target),
             pose=self._pose,
             commanded=commanded,
             contact=self._contact.touched,
@@ -246,7 +257,7 @@ class World:
             time=self.time,
         )
         if self.recorder is not None:
-            self.recorder.on_step(self, result)
+            self.recorder.on_step(result)
         return result
 
     def _reach(self, T_start: SE2, xi: np.ndarray, frame: Frame, target: Target) -> float:

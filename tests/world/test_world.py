@@ -24,7 +24,7 @@ import pytest
 
 from se2sim import SE2
 from se2sim.motion import path_poses, rollout, target_pose
-from se2sim.world import Obstacle, World, WorldConfig
+from se2sim.world import EpisodeStart, Obstacle, World, WorldConfig
 from se2sim.world.sim import ROBOT_TYPE
 
 PI = math.pi
@@ -666,10 +666,10 @@ def test_recorder_sees_resets_and_steps() -> None:
         def __init__(self) -> None:
             self.events: list[tuple[str, Any]] = []
 
-        def on_reset(self, world: World) -> None:
-            self.events.append(("reset", world.pose))
+        def on_reset(self, start: EpisodeStart) -> None:
+            self.events.append(("reset", start.pose))
 
-        def on_step(self, world: World, result: Any) -> None:
+        def on_step(self, result: Any) -> None:
             self.events.append(("step", result))
 
     log = Log()
@@ -681,6 +681,7 @@ def test_recorder_sees_resets_and_steps() -> None:
         world.step(SE2.trans_x(9.0))  # refused: not reported
     assert [e[0] for e in log.events] == ["reset", "step", "reset"]
     assert log.events[1][1] is res
+    assert res.command.delta is not None and res.command.frame == "body"
     np.testing.assert_array_equal(log.events[2][1].as_xytheta(), (0.0, 1.0, 0.0))
 
 
