@@ -1,5 +1,9 @@
 """se2sim.replay: loading, checking (first divergent step), episodes, broken files.
 
+Recordings written by an older se2sim (``tests/data/se2sim-0.2.0-*.rrd``, made by
+``tests/data/make_fixtures_v020.py`` under the 0.2.0 code) must keep loading: they are compared
+with what the 0.2.0 ``World`` itself returned, stored beside them in ``.npz`` files.
+
 A "changed world" recording is made honestly: record a run, then rewrite the file with
 rerun's own chunk API, replacing only the recording property that holds the world config
 (``/__properties/se2sim``, field ``config_toml``) by one with an extra static obstacle on
@@ -344,3 +348,57 @@ def test_file_cut_at_a_message_boundary_is_marked_truncated(flushed, tmp_path, o
     rec = load_cut(flushed, tmp_path, msgs[step_msgs[2]][0] + offset)
     assert rec.steps == 19
     assert rec.truncated
+
+
+# -- recordings of se2sim 0.2.0 ---------------------------------------------------------------
+DATA = Path(__file__).parent / "data"
+
+
+def old_fixture(name: str) -> tuple[Path, dict[str, np.ndarray]]:
+    """A 0.2.0 recording and what the 0.2.0 world returned (one row per recorded row)."""
+    with np.load(DATA / f"se2sim-0.2.0-{name}.npz") as data:
+        truth = {k: data[k] for k in data.files}
+    assert str(truth["version"]) == "0.2.0" and str(truth["commit"]) == "279c327"
+    return DATA / f"se2sim-0.2.0-{name}.rrd", truth
+
+
+@pytest.mark.parametrize("name", ["free", "contacts"])
+def test_a_0_2_0_recording_loads_as_it_was_recorded(name):
+    path, truth = old_fixture(name)
+    assert path.stat().st_size < 200_000
+    rec = replay.load(path)
+    assert not rec.truncated
+    assert rec.properties["se2sim_version"] == "0.2.0"
+    assert rec.properties["config_toml"] == str(truth["config_toml"])
+    assert rec.config == WorldConfig.from_toml(str(truth["config_toml"]))
+    episode = truth["episode"]
+    assert len(rec.episodes) == len(np.unique(episode)) == 2
+    for e, (traj, contact) in enumerate(zip(rec.episodes, rec.contacts, strict=True)):
+        rows = np.flatnonzero(episode == e)
+        start, cmds = rows[0], rows[1:]
+        assert np.isnan(truth["delta"][start]).all()
+        assert np.array_equal(traj.poses.params, truth["pose"][rows])
+        assert np.array_equal(traj.times, truth["time"][rows])
+        assert np.array_equal(traj.deltas.params, truth["delta"][cmds])
+        assert [c.frame.value for c in traj.commands] == truth["frame"][cmds].tolist()
+        assert [c.target.value for c in traj.commands] == truth["target"][cmds].tolist()
+        assert np.array_equal(contact, truth["contact"][cmds])
+
+
+def test_the_0_2_0_fixtures_cover_what_they_claim():
+    """Guards the test above: every frame and target; contacts with a wall and with the
+    movable box (pushed ≥ 0.4 m) in one file, none in the other."""
+    for name in ("free", "contacts"):
+        _, truth = old_fixture(name)
+        commands = truth["frame"] != ""
+        assert set(truth["frame"][commands]) == {"body", "world", "aligned"}
+        assert set(truth["target"][commands]) == {"robot", "camera"}
+    _, free = old_fixture("free")
+    assert not free["contact"].any()
+    _, contacts = old_fixture("contacts")
+    per_episode = [contacts["contact"][contacts["episode"] == e].sum() for e in (0, 1)]
+    assert min(per_episode) >= 2 and sum(per_episode) < len(contacts["contact"]) - 10
+    box = contacts["obstacles"][:, 0]  # (rows, 4): the movable box, config order
+    assert box[:, 2].max() - box[0, 2] > 0.4
+    assert not contacts["contact"][:3].any()  # episode 0 starts with free camera steps
+    assert (contacts["target"][1:3] == "camera").all()

@@ -1,4 +1,4 @@
-"""Writes the se2sim 0.2.0 fixture recordings of ``tests/test_old_recordings.py``.
+"""Writes the se2sim 0.2.0 fixture recordings that ``tests/test_replay.py`` loads.
 
 It must run under the code of commit 279c327 (the last commit of se2sim 0.2.0), not the
 checkout it lives in::
