@@ -2,7 +2,8 @@
 
 A command moves either the robot or its camera (``Target``), with a delta read in the
 body frame (``T @ Δ``), the world frame (``Δ @ T``) or the world-aligned frame at the body
-origin (translate along world axes, turn about the body origin) — see ``Frame``.
+origin (translate along world axes, turn about the body origin) — see ``Frame`` (defined
+in ``se2sim.lie.frame``, beside ``SE2.apply``, and re-exported here).
 
 For a camera target the *camera* frame makes the motion and the robot follows rigidly::
 
@@ -14,36 +15,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from enum import StrEnum
-from typing import Any, Self
+from typing import Any
 
 import numpy as np
 
 from se2sim.lie import SE2
+from se2sim.lie.frame import Choice, Frame  # Frame stays importable from here too
 
 
-class _Choice(StrEnum):
-    @classmethod
-    def parse(cls, value: Any, name: str | None = None) -> Self:
-        """The member for ``value`` (a member or its string); ``ValueError`` naming the
-        argument and the allowed values otherwise."""
-        try:
-            return cls(value)
-        except ValueError:
-            allowed = ", ".join(repr(m.value) for m in cls)
-            what = name or cls.__name__.lower()
-            raise ValueError(f"{what} must be one of {allowed}, got {value!r}") from None
-
-
-class Frame(_Choice):
-    """The frame a delta is expressed in. Members compare equal to their strings."""
-
-    BODY = "body"
-    WORLD = "world"
-    ALIGNED = "aligned"
-
-
-class Target(_Choice):
+class Target(Choice):
     """Which frame a command moves: the robot body or the camera mounted on it."""
 
     ROBOT = "robot"

@@ -21,9 +21,8 @@ from numpy.typing import ArrayLike
 
 from se2sim.lie import _common as c
 from se2sim.lie._common import FloatOrArray
+from se2sim.lie.frame import Frame
 from se2sim.lie.so2 import SO2
-
-FRAMES = ("body", "world", "aligned")
 
 
 class SE2:
@@ -302,8 +301,8 @@ class SE2:
         """World-frame difference ``Log(T U⁻¹)``, so ``U.lplus(T.lminus(U)) == T``."""
         return (self @ _se2("other", other).inverse()).log()
 
-    def apply(self, delta: SE2, frame: str = "body") -> SE2:
-        """Move this pose by ``delta``, read in ``frame``.
+    def apply(self, delta: SE2, frame: Frame | str = Frame.BODY) -> SE2:
+        """Move this pose by ``delta``, read in ``frame`` (a ``Frame`` or its string).
 
         - ``"body"``: ``T @ delta``, the delta is expressed in the body frame;
         - ``"world"``: ``delta @ T``, expressed in the world frame (a rotation turns the
@@ -312,13 +311,12 @@ class SE2:
           turn about the body origin: ``(R_Δ R, t + t_Δ)``.
         """
         _se2("delta", delta)
-        if frame == "body":
+        f = Frame.parse(frame, "frame")
+        if f is Frame.BODY:
             return self @ delta
-        if frame == "world":
+        if f is Frame.WORLD:
             return delta @ self
-        if frame == "aligned":
-            return SE2._make(delta._rot * self._rot, self._trans + delta._trans)
-        raise ValueError(f"frame must be one of {FRAMES}, got {frame!r}")
+        return SE2._make(delta._rot * self._rot, self._trans + delta._trans)
 
     def normalized(self) -> SE2:
         """Rotation projected back onto the unit circle (removes rounding drift)."""

@@ -233,12 +233,14 @@ def test_exp_rejects_a_wrong_last_dimension(shape: tuple[int, ...]) -> None:
 
 def test_apply_rejects_an_unknown_frame_and_lists_the_allowed_ones() -> None:
     T = SE2.from_xytheta(1.0, 2.0, 0.3)
-    with pytest.raises(ValueError, match=r"^frame must be one of .*body.*world.*aligned.*robot"):
+    with pytest.raises(
+        ValueError, match=r"^frame must be one of 'body', 'world', 'aligned', got 'robot'$"
+    ):
         T.apply(SE2.trans_x(1.0), frame="robot")
 
 
-@pytest.mark.parametrize("frame", ["Body", "BODY", "", "local"])
-def test_apply_frame_names_are_exact(frame: str) -> None:
+@pytest.mark.parametrize("frame", ["Body", "BODY", "", "local", None, 0, ["body"]])
+def test_apply_frame_names_are_exact(frame: object) -> None:
     with pytest.raises(ValueError, match=r"^frame must be one of"):
         SE2.identity().apply(SE2.identity(), frame=frame)
 
