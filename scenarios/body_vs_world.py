@@ -29,10 +29,10 @@ NAME = "body_vs_world"
 START = SE2.from_xytheta(-0.5, -0.5, 0.0)
 DX = 0.1  # [m]
 DTHETA = math.pi / 8  # [rad]
-FRAMES = {"body": Frame.BODY, "world": Frame.WORLD}
+RUNS = (Frame.BODY, Frame.WORLD)  # one run per frame; results are keyed by the frame
 TITLES = {
-    "body": "$T_{next} = T_{current}\\,\\Delta$ — Δ in the robot frame",
-    "world": "$T_{next} = \\Delta\\,T_{current}$ — Δ in the reference frame",
+    Frame.BODY: "$T_{next} = T_{current}\\,\\Delta$ — Δ in the robot frame",
+    Frame.WORLD: "$T_{next} = \\Delta\\,T_{current}$ — Δ in the reference frame",
 }
 
 
@@ -41,27 +41,28 @@ def deltas(dx: float = DX, dtheta: float = DTHETA) -> list[SE2]:
     return [SE2.trans_x(dx)] * 5 + [SE2.rot(dtheta)] * 4 + [SE2.trans_x(dx)] * 5
 
 
-def simulate(rec: Any = None, config: WorldConfig | None = None) -> dict[str, Run]:
-    """Both runs (``"body"``, ``"world"``) in one world (two episodes of ``rec``)."""
+def simulate(rec: Any = None, config: WorldConfig | None = None) -> dict[Frame, Run]:
+    """Both runs, keyed ``Frame.BODY`` and ``Frame.WORLD`` (equal to ``"body"``, ``"world"``),
+    in one world (two episodes of ``rec``)."""
     world = World(config or WorldConfig(), recorder=rec)
-    return {key: drive(world, START, deltas(), frame, name=NAME, free_space=True)
-            for key, frame in FRAMES.items()}
+    return {frame: drive(world, START, deltas(), frame, name=NAME, free_space=True)
+            for frame in RUNS}
 
 
-def trajectories() -> dict[str, Trajectory]:
+def trajectories() -> dict[Frame, Trajectory]:
     """The robot poses of both runs: ``{"body": ..., "world": ...}`` (15 poses each)."""
     return {key: r.physical for key, r in simulate().items()}
 
 
-def _sequence_text(frame: str) -> str:
-    if frame == "body":
+def _sequence_text(frame: Frame) -> str:
+    if frame is Frame.BODY:
         return "$T_{current}\\,T_x(\\delta x)$,  $T_{current}\\,T_\\theta(\\delta\\theta)$,  " \
                "$T_{current}\\,T_x(\\delta x)$"
     return "$T_x(\\delta x)\\,T_{current}$,  $T_\\theta(\\delta\\theta)\\,T_{current}$,  " \
            "$T_x(\\delta x)\\,T_{current}$"
 
 
-def draw_panel(ax: Any, traj: Trajectory, frame: str) -> None:
+def draw_panel(ax: Any, traj: Trajectory, frame: Frame) -> None:
     """One panel: world origin, the exact path, every intermediate frame, start and end."""
     plot.setup_axes(ax, title=f"{TITLES[frame]}\n{_sequence_text(frame)}", margin=0.1,
                     ticks=[-1.0, -0.5, 0.0, 0.5, 1.0])
@@ -69,7 +70,7 @@ def draw_panel(ax: Any, traj: Trajectory, frame: str) -> None:
                     width=2.4, head=12, label_offset=(0.1, -0.07), fontsize=10)
     plot.draw_motion(ax, traj, color="0.45", linestyle="--", linewidth=1.0)
     plot.draw_frame(ax, traj.poses, 0.1, width=1.4, head=8)
-    if frame == "world":
+    if frame is Frame.WORLD:
         # The rotations turn the robot about the world origin: show the lever arm.
         turn = traj.poses[5:10].translation
         ax.plot([turn[0, 0], 0.0, turn[-1, 0]], [turn[0, 1], 0.0, turn[-1, 1]], ":",
@@ -80,14 +81,14 @@ def draw_panel(ax: Any, traj: Trajectory, frame: str) -> None:
         ax, [first.translation, last.translation],
         [f"start ({plot.fmt(first.x, 1)}, {plot.fmt(first.y, 1)}, 0)",
          f"end ({plot.fmt(last.x, 1)}, {plot.fmt(last.y, 1)}, π/2)"],
-        [(10, -28), (-50, 34) if frame == "world" else (-45, 40)])
+        [(10, -28), (-50, 34) if frame is Frame.WORLD else (-45, 40)])
 
 
-def figure(trajs: dict[str, Trajectory], path: Path) -> Path:
+def figure(trajs: dict[Frame, Trajectory], path: Path) -> Path:
     """Two panels, robot frame | reference frame, saved to ``path``."""
     fig, axes = plot.new_figure(2, panel_size=(5.2, 5.6))
-    for ax, key in zip(axes, ("body", "world"), strict=True):
-        draw_panel(ax, trajs[key], key)
+    for ax, frame in zip(axes, RUNS, strict=True):
+        draw_panel(ax, trajs[frame], frame)
     fig.suptitle("SE(2) example: 5 × $T_x(\\delta x)$, 4 × $T_\\theta(\\delta\\theta)$, "
                  "5 × $T_x(\\delta x)$ from (−0.5, −0.5, 0);  δx = 0.1 m, δθ = π/8",
                  fontsize=12)
@@ -100,15 +101,15 @@ def run(out_dir: Path, *, record: bool = True, seed: int | None = None) -> list[
     out_dir.mkdir(parents=True, exist_ok=True)
     with recorder(NAME, out_dir, record) as rec:
         runs = simulate(rec)
-    trajs = {key: r.physical for key, r in runs.items()}
+    trajs = {frame: r.physical for frame, r in runs.items()}
     print(table(trajs))
     png = figure(trajs, out_dir / f"{NAME}.png")
     return written(out_dir, NAME, record, png)
 
 
-def table(trajs: dict[str, Trajectory]) -> str:
+def table(trajs: dict[Frame, Trajectory]) -> str:
     """The poses of both runs side by side, one line per step."""
-    names = {"body": "T·Δ (robot frame)", "world": "Δ·T (reference frame)"}
+    names = {Frame.BODY: "T·Δ (robot frame)", Frame.WORLD: "Δ·T (reference frame)"}
     head = (f"{'step':>4}  {'Δ':<10} " + "  ".join(f"{names[k]:<30}" for k in trajs))
     lines = [head, "-" * len(head)]
     labels = ["start"] + ["T_x(0.1)"] * 5 + ["T_θ(π/8)"] * 4 + ["T_x(0.1)"] * 5

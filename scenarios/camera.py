@@ -35,7 +35,8 @@ NAME = "camera"
 THETA = math.pi / 6  # [rad] robot heading
 P = (0.3, 0.2)  # [m] robot position
 V_CAMERA = (0.5, 0.2)  # [m] the point in the camera frame
-FRAMES = {"camera": Frame.BODY, "world": Frame.WORLD}
+# The two runs by name: "camera" reads Δ in the camera's own (body) frame, "world" in the world.
+RUNS = {"camera": Frame.BODY, "world": Frame.WORLD}
 CAMERA_COLORS = ("tab:red", "tab:green")
 ROBOT_COLORS = ("lightcoral", "yellowgreen")
 
@@ -71,7 +72,7 @@ def simulate(rec: Any = None, config: WorldConfig | None = None) -> dict[str, Ru
     world = World(config or WorldConfig(), recorder=rec)
     return {key: drive(world, START, deltas(), frame, Target.CAMERA, name=NAME,
                        free_space=True)
-            for key, frame in FRAMES.items()}
+            for key, frame in RUNS.items()}
 
 
 def trajectories() -> dict[str, Trajectory]:

@@ -41,8 +41,8 @@ MAX_STEPS = 200  # per goal
 START = SE2.identity()
 GOALS = (SE2.from_xytheta(0.8, 0.6, math.pi / 2), SE2.from_xytheta(-0.7, 0.5, math.pi),
          SE2.from_xytheta(-0.2, -0.8, -math.pi / 2))
-FRAMES = {"body": Frame.BODY, "world": Frame.WORLD}
-COLORS = {"body": "tab:blue", "world": "tab:purple"}
+RUNS = (Frame.BODY, Frame.WORLD)  # one controller per frame; results are keyed by the frame
+COLORS = {Frame.BODY: "tab:blue", Frame.WORLD: "tab:purple"}
 
 
 @dataclass(frozen=True)
@@ -170,14 +170,15 @@ def random_goals(seed: int, config: WorldConfig, n: int = 3, box: float = 0.7,
 
 
 def simulate(rec: Any = None, goals: Sequence[SE2] = GOALS,
-             config: WorldConfig | None = None) -> dict[str, ReachRun]:
-    """Both controllers (``"body"``, ``"world"``) through one world: two episodes of ``rec``."""
+             config: WorldConfig | None = None) -> dict[Frame, ReachRun]:
+    """Both controllers, keyed ``Frame.BODY`` and ``Frame.WORLD`` (equal to ``"body"``,
+    ``"world"``), through one world: two episodes of ``rec``."""
     world = World(config or WorldConfig(), recorder=rec)
-    return {key: reach(world, goals, frame, rec) for key, frame in FRAMES.items()}
+    return {frame: reach(world, goals, frame, rec) for frame in RUNS}
 
 
-def _panel(ax: Any, rr: ReachRun, key: str) -> None:
-    if key == "body":
+def _panel(ax: Any, rr: ReachRun, frame: Frame) -> None:
+    if frame is Frame.BODY:
         title = ("body-frame deltas: $T \\leftarrow T\\,\\mathrm{Exp}(k\\,\\xi)$\n"
                  "$\\xi = \\log(T^{-1}\\,T_{goal})$")
     else:
@@ -187,7 +188,7 @@ def _panel(ax: Any, rr: ReachRun, key: str) -> None:
     traj = rr.trajectory
     plot.draw_frame(ax, SE2.identity(), 0.2, label="{S}", colors=("darkred", "darkgreen"),
                     width=2.2, head=11, label_offset=(-0.09, -0.09), fontsize=10)
-    plot.draw_motion(ax, traj, color=COLORS[key], linewidth=1.6, alpha=0.8)
+    plot.draw_motion(ax, traj, color=COLORS[frame], linewidth=1.6, alpha=0.8)
     plot.draw_frame(ax, traj.poses, 0.08, width=1.0, head=6, alpha=0.8)
     for T_goal in rr.goals:
         plot.draw_frame(ax, T_goal, 0.18, colors=("goldenrod", "goldenrod"), width=2.4,
@@ -207,18 +208,18 @@ def _label_offset(T: SE2) -> tuple[float, float]:
     return (0.0, 40.0) if n == 0 else (-60.0 * T.x / n, -45.0 * T.y / n)
 
 
-def figure(runs: dict[str, ReachRun], path: Path) -> Path:
+def figure(runs: dict[Frame, ReachRun], path: Path) -> Path:
     """Body-frame path | world-frame path | distance to the goal per step (log scale)."""
     fig, axes = plot.new_figure(3, panel_size=(4.9, 5.2))
-    for ax, key in zip(axes[:2], ("body", "world"), strict=True):
-        _panel(ax, runs[key], key)
+    for ax, frame in zip(axes[:2], RUNS, strict=True):
+        _panel(ax, runs[frame], frame)
     ax = axes[2]
-    for key, rr in runs.items():
+    for frame, rr in runs.items():
         d = np.maximum(rr.distances(), 1e-12)
-        ax.semilogy(np.arange(len(d)), d, ".-", color=COLORS[key], markersize=4,
-                    label=f"{key}-frame deltas ({len(rr.trajectory)} steps)")
+        ax.semilogy(np.arange(len(d)), d, ".-", color=COLORS[frame], markersize=4,
+                    label=f"{frame.value}-frame deltas ({len(rr.trajectory)} steps)")
         for k in rr.reached_at[:-1]:
-            ax.axvline(k, color=COLORS[key], linewidth=0.6, alpha=0.4)
+            ax.axvline(k, color=COLORS[frame], linewidth=0.6, alpha=0.4)
     ax.axhline(TOL_DISTANCE, color="0.3", linestyle="--", linewidth=0.8)
     ax.text(0.5, TOL_DISTANCE * 1.3, "tolerance 1 mm", fontsize=8.5, color="0.3")
     ax.set_xlabel("step")
