@@ -24,14 +24,12 @@ Entity paths (everything drawn lives under ``/world``, which carries a static
     /plots/command/{x,y,theta}   per command Scalars: the commanded delta
     /plots/contact               per command 1 when the robot touched something
     /plots/reward, /plots/<name> scalars logged with ``log_scalar`` (envs)
-    /exact/step                  per step AnyValues (float64 unless said): cos, sin, x, y
-                                 (T_world_robot), time [s], episode (int); the command that
-                                 led there: d_cos, d_sin, d_x, d_y, frame, target (str),
-                                 contact (0/1); NaN and "" on an episode's reset row
+    /exact/step                  per step the exact float64 values (``se2sim.schema``)
 
 Timelines: ``step`` (sequence, counts rows over the whole recording, episodes included) and
 ``sim_time`` (duration; simulated seconds summed over episodes). The float64 values under
-``/exact`` read back bit for bit (``se2sim.replay``).
+``/exact`` read back bit for bit (``se2sim.replay``); their format, and the recording
+properties', is ``se2sim.schema``'s.
 """
 
 from __future__ import annotations
@@ -52,7 +50,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from se2sim import __version__
+from se2sim import schema
 from se2sim.lie import SE2
 from se2sim.outlines import box_outline, fov_wedge, obstacle_outline
 
@@ -61,7 +59,6 @@ if TYPE_CHECKING:
     from se2sim.world import EpisodeStart, StepResult, WorldConfig
 
 APPLICATION_ID = "se2sim"
-PROPERTIES = "se2sim"  # recording-property entity holding scenario, config, version, argv
 RED, GREEN, BLUE = (220, 40, 40), (40, 170, 60), (60, 110, 230)
 GREY, LIGHT, WHITE, GOLD = (130, 130, 130), (170, 170, 170), (235, 235, 235), (240, 180, 20)
 AXIS_LENGTH = 0.15  # [m] length of the drawn frame axes
@@ -196,14 +193,10 @@ class Recorder:
         self._mount = config.camera.mount()
         self._landmarks = np.array(config.landmarks, dtype=np.float64).reshape(-1, 2)
         self.stream.save(self.path, default_blueprint=self._blueprint(config))
-        props = {
-            "scenario": self.name,
-            "config_toml": config.to_toml(),
-            "se2sim_version": __version__,
-            "command_line": shlex.join(sys.argv),
-            **self._extra_properties,
-        }
-        self.stream.send_property(PROPERTIES, rr.AnyValues(**props))  # type: ignore[arg-type]
+        props = schema.recording_properties(self.name, config.to_toml(), shlex.join(sys.argv),
+                                            self._extra_properties)
+        self.stream.send_property(schema.PROPERTIES,
+                                  rr.AnyValues(**props))  # type: ignore[arg-type]
         self._log_scene(config)
         self.stream.flush()  # the config and the scene reach the file before any step
 
@@ -319,15 +312,12 @@ class Recorder:
         deltas = SE2.stack([d for d in r["delta"] if d is not None]) if is_cmd.any() else None
         if deltas is not None:
             delta[is_cmd] = deltas.params
-        frame = np.asarray(r["frame"], dtype=str)
-        contact = np.asarray(r["contact"], dtype=np.float64)
+        columns = schema.encode_steps(params, np.asarray(r["time"]), np.asarray(r["episode"]),
+                                      delta, np.asarray(r["frame"]), np.asarray(r["target"]),
+                                      np.asarray(r["contact"]))
+        contact = columns["contact"]
         # One entity for all exact values: a file cut by a crash holds whole rows only.
-        send("exact/step", idx, rr.AnyValues.columns(
-            cos=params[:, 0], sin=params[:, 1], x=params[:, 2], y=params[:, 3],
-            time=np.asarray(r["time"], dtype=np.float64),
-            episode=np.asarray(r["episode"], dtype=np.int64),
-            d_cos=delta[:, 0], d_sin=delta[:, 1], d_x=delta[:, 2], d_y=delta[:, 3],
-            frame=frame, target=np.asarray(r["target"], dtype=str), contact=contact))
+        send(schema.STEP_ENTITY, idx, rr.AnyValues.columns(**columns))  # type: ignore[arg-type]
         theta = poses.theta
         x, y = params[:, 2], params[:, 3]
         for k, values in (("x", x), ("y", y), ("theta", theta)):

@@ -22,18 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from se2sim import __version__
-from se2sim.lie import SE2
-from se2sim.motion import Command, Frame, Target, Trajectory
-from se2sim.record import PROPERTIES
+from se2sim import __version__, schema
+from se2sim.motion import Trajectory
 from se2sim.world import World, WorldConfig
 
 FRAME_HEADER_BYTES = 16  # an rrd message frame: kind (u64) + payload length (u64)
-STEP_ENTITY = "/exact/step"
-STEP_COLUMNS = ("cos", "sin", "x", "y", "time", "episode", "d_cos", "d_sin", "d_x", "d_y",
-                "frame", "target", "contact")
-_FRAMES = {f.value: f for f in Frame}
-_TARGETS = {t.value: t for t in Target}
 
 
 class RecordingError(ValueError):
@@ -149,11 +142,11 @@ def load(path: str | Path) -> Recording:
     props: dict[str, str] = {}
     batches = []
     for chunk in chunks:
-        if chunk.entity_path == f"/__properties/{PROPERTIES}":
+        if chunk.entity_path == schema.PROPERTIES_ENTITY:
             rb = chunk.to_record_batch()
             props.update({name: str(_first(rb.column(name))[0]) for name in rb.schema.names
                           if not name.startswith("rerun.")})
-        elif chunk.entity_path == STEP_ENTITY:
+        elif chunk.entity_path == schema.STEP_ENTITY:
             batches.append(chunk.to_record_batch())
     if "config_toml" not in props:
         if truncated:
@@ -169,43 +162,15 @@ def load(path: str | Path) -> Recording:
     if not batches:
         why = "it was cut before its first step" if truncated else "it holds no steps"
         raise RecordingError(f"{path}: no steps to read ({why})")
-    step = np.concatenate([b.column("step").to_numpy() for b in batches])
+    step = np.concatenate([b.column(schema.STEP_TIMELINE).to_numpy() for b in batches])
     order = np.argsort(step, kind="stable")
     columns = {name: np.concatenate([_first(b.column(name)) for b in batches])[order]
-               for name in STEP_COLUMNS}
+               for name in schema.STEP_COLUMNS if all(name in b.schema.names for b in batches)}
     try:
-        episodes, contacts = _episodes(columns)
-    except RecordingError as err:
+        episodes, contacts = schema.decode_steps(columns)
+    except schema.SchemaError as err:
         raise RecordingError(f"{path}: {err}") from None
     return Recording(path, episodes, contacts, config, props, truncated)
-
-
-def _episodes(col: dict[str, np.ndarray]) -> tuple[tuple[Trajectory, ...],
-                                                    tuple[np.ndarray, ...]]:
-    """Split the rows (sorted by step) into episodes of a reset row and command rows."""
-    pose = SE2(np.stack([col[k] for k in ("cos", "sin", "x", "y")], axis=-1).astype(float))
-    delta = np.stack([col[k] for k in ("d_cos", "d_sin", "d_x", "d_y")], axis=-1).astype(float)
-    is_cmd = ~np.isnan(delta[:, 0])
-    time = col["time"].astype(np.float64)
-    contact = col["contact"].astype(np.float64) > 0.5
-    episode = col["episode"].astype(np.int64)
-    frames = [_FRAMES[f] if f else None for f in col["frame"].tolist()]
-    targets = [_TARGETS[t] if t else None for t in col["target"].tolist()]
-    rows_of = np.split(np.arange(len(episode)), np.flatnonzero(np.diff(episode)) + 1)
-    episodes, contacts = [], []
-    for rows in rows_of:
-        if is_cmd[rows[0]] or not is_cmd[rows[1:]].all():
-            raise RecordingError(f"episode {episode[rows[0]]}: expected a reset row followed "
-                                 "by command rows")
-        cmd_rows = rows[1:]
-        deltas = SE2(delta[cmd_rows]) if len(cmd_rows) else None
-        commands = tuple(
-            Command._trusted(deltas[i], frames[r], targets[r])  # type: ignore[index]
-            for i, r in enumerate(cmd_rows)
-        )
-        episodes.append(Trajectory(pose[rows], time[rows], commands))
-        contacts.append(contact[cmd_rows])
-    return tuple(episodes), tuple(contacts)
 
 
 # -- checking -------------------------------------------------------------------------------
