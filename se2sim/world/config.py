@@ -3,6 +3,12 @@
 Frozen dataclasses, validated on construction, loadable from TOML (unknown keys and bad
 values are errors that name the key) and written back to TOML for recordings. Units: meters,
 radians, seconds, kilograms. The arena is centred on the world origin.
+
+Every number has a stated closed range (the one table ``_RANGES``, checked by one helper,
+``_number``; each class's docstring states the same ranges), chosen so that pymunk stays
+well inside what it handles: a bad value is a ``ValueError`` naming the key with its path
+(``config.robot.mass must be in [0.001, 10000] kg, got 1e+308``), never a NaN pose, an
+assertion inside pymunk or a step that needs millions of substeps.
 """
 
 from __future__ import annotations
@@ -20,47 +26,137 @@ from se2sim.camera import CameraMount
 from se2sim.lie import SE2
 
 
-def _check(cond: bool, message: str) -> None:
-    if not cond:
-        raise ValueError(message)
+class _BadValue(ValueError):
+    """A config value breaks its rule; the message is ``"<where>.<key> <rule>"``."""
+
+    def __init__(self, where: str, key: str, rule: str) -> None:
+        super().__init__(f"{where}.{key} {rule}")
+        self.key, self.rule = key, rule
+
+    def at(self, where: str) -> _BadValue:
+        """The same error, with the value's place in the config as ``where``."""
+        return _BadValue(where, self.key, self.rule)
+
+
+@dataclass(frozen=True)
+class _Range:
+    """A closed interval ``[low, high]`` in ``unit`` ("" for a plain number)."""
+
+    low: float
+    high: float
+    unit: str
+
+    def __str__(self) -> str:
+        unit = f" {self.unit}" if self.unit else ""
+        return f"[{_bound(self.low)}, {_bound(self.high)}]{unit}"
+
+
+def _bound(x: float) -> str:
+    return {math.pi: "π", math.tau: "2π"}.get(x, f"{x:g}")
+
+
+_LENGTH = _Range(1e-3, 1e3, "m")  # a body's size: pymunk asserts on degenerate shapes
+_COORD = _Range(-1e4, 1e4, "m")  # a position in the world (or of the camera on the robot)
+_ANGLE = _Range(-1e3, 1e3, "rad")  # a heading: any finite angle of sane size
+_MASS = _Range(1e-3, 1e4, "kg")  # far beyond, pymunk's impulses overflow into NaN poses
+_FRICTION = _Range(0.0, 10.0, "")  # a Coulomb coefficient
+_COUNT = _Range(0, 10_000, "entries")  # how many obstacles or landmarks
+
+#: The one table of ranges: class → field → its closed range. A pair (``size``, ``arena``)
+#: applies it to both numbers, ``landmarks`` to every coordinate, ``len(...)`` to the number
+#: of entries. The docstrings state the same ranges (a test checks that they agree).
+_RANGES: dict[str, dict[str, _Range]] = {
+    "Obstacle": {
+        "x": _COORD, "y": _COORD, "theta": _ANGLE, "size": _LENGTH, "radius": _LENGTH,
+        "mass": _MASS, "friction": _FRICTION, "ground_friction": _FRICTION,
+    },
+    "RobotConfig": {"length": _LENGTH, "width": _LENGTH, "mass": _MASS, "friction": _FRICTION},
+    "CameraConfig": {
+        "x": _COORD, "y": _COORD, "theta": _ANGLE,
+        "fov": _Range(1e-6, math.tau, "rad"), "max_range": _Range(1e-3, 1e4, "m"),
+    },
+    "WorldConfig": {
+        "arena": _Range(1e-3, 1e4, "m"),
+        "wall_thickness": _LENGTH,
+        "len(obstacles)": _COUNT,
+        "len(landmarks)": _COUNT,
+        "landmarks": _COORD,
+        "dt": _Range(1e-4, 10.0, "s"),
+        "substeps": _Range(1, 10_000, ""),
+        "max_substep_motion": _Range(1e-4, 10.0, "m"),
+        "max_step_travel": _Range(1e-6, 100.0, "m"),
+        "collision_slop": _Range(1e-6, 1.0, "m"),
+        "max_delta_translation": _Range(1e-6, 1e3, "m"),
+        "max_delta_rotation": _Range(1e-6, math.pi, "rad"),
+        "solver_iterations": _Range(1, 10_000, ""),
+    },
+}
+#: ``max_step_travel / max_substep_motion`` bounds the substeps of one step.
+_MAX_TRAVEL_RATIO = 100_000
 
 
 def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def _coerce_fields(obj: Any, where: str) -> None:
-    """Check (and normalise) every field typed float, int, bool, str or a float pair."""
+def _number(where: str, key: str, v: Any, rng: _Range, integer: bool = False,
+            verb: str = "must be in") -> Any:
+    """``v`` checked to be a number (an integer if ``integer``) in ``rng``; floats come back
+    as ``float``. The one range check of this module."""
+    if integer:
+        if not (isinstance(v, int) and not isinstance(v, bool)):
+            raise _BadValue(where, key, f"must be an integer, got {v!r}")
+    elif not (_is_number(v) and math.isfinite(v)):
+        raise _BadValue(where, key, f"must be a finite number, got {v!r}")
+    if not rng.low <= v <= rng.high:
+        raise _BadValue(where, key, f"{verb} {rng}, got {v!r}")
+    return v if integer else float(v)
+
+
+def _pair(where: str, key: str, v: Any, rng: _Range) -> tuple[float, float]:
+    if not (isinstance(v, (list, tuple)) and len(v) == 2
+            and all(_is_number(e) and math.isfinite(e) for e in v)):
+        raise _BadValue(where, key, f"must be two finite numbers, got {v!r}")
+    return (_number(where, f"{key}[0]", v[0], rng), _number(where, f"{key}[1]", v[1], rng))
+
+
+def _validate(obj: Any, where: str) -> None:
+    """Check (and normalise) every field typed float, int, bool, str or a float pair against
+    its type and its range in ``_RANGES``."""
+    ranges = _RANGES[type(obj).__name__]
     for f in dataclasses.fields(obj):
         v = getattr(obj, f.name)
-        bad = f"{where}.{f.name} must be"
         if f.type == "float":
-            _check(_is_number(v) and math.isfinite(v), f"{bad} a finite number, got {v!r}")
-            object.__setattr__(obj, f.name, float(v))
+            object.__setattr__(obj, f.name, _number(where, f.name, v, ranges[f.name]))
         elif f.type == "int":
-            _check(isinstance(v, int) and not isinstance(v, bool), f"{bad} an integer, got {v!r}")
-        elif f.type == "bool":
-            _check(isinstance(v, bool), f"{bad} true or false, got {v!r}")
-        elif f.type == "str":
-            _check(isinstance(v, str), f"{bad} a string, got {v!r}")
+            _number(where, f.name, v, ranges[f.name], integer=True)
         elif f.type == "tuple[float, float]":
-            _check(isinstance(v, (list, tuple)) and len(v) == 2
-                   and all(_is_number(e) and math.isfinite(e) for e in v),
-                   f"{bad} two finite numbers, got {v!r}")
-            object.__setattr__(obj, f.name, (float(v[0]), float(v[1])))
+            object.__setattr__(obj, f.name, _pair(where, f.name, v, ranges[f.name]))
+        elif f.type == "bool" and not isinstance(v, bool):
+            raise _BadValue(where, f.name, f"must be true or false, got {v!r}")
+        elif f.type == "str" and not isinstance(v, str):
+            raise _BadValue(where, f.name, f"must be a string, got {v!r}")
 
 
-def _finite(*values: float) -> bool:
-    return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
+def _count(key: str, v: Any) -> None:
+    """``config.<key>`` checked to be a list of an allowed length."""
+    if not isinstance(v, (list, tuple)):
+        raise _BadValue("config", key, f"must be a list, got {v!r}")
+    _number("config", key, len(v), _RANGES["WorldConfig"][f"len({key})"], integer=True,
+            verb="must hold")
 
 
 @dataclass(frozen=True)
 class Obstacle:
     """A box or circle, fixed (static) or movable (a dynamic body pushed by the robot).
 
-    ``x, y`` centre [m]; ``theta`` heading [rad]; ``size`` box width × height [m];
-    ``radius`` circle radius [m]; ``mass`` [kg] and ``friction`` (contact coefficient) for
-    movable ones; ``ground_friction`` Coulomb coefficient against the floor (μ·g braking).
+    ``shape``: ``"box"`` or ``"circle"``; ``movable``: a dynamic body (else fixed);
+    ``x, y`` centre [m], each in [-10000, 10000] m; ``theta`` heading in [-1000, 1000] rad;
+    ``size`` box width × height, each in [0.001, 1000] m; ``radius`` circle radius in
+    [0.001, 1000] m; ``mass`` in [0.001, 10000] kg and ``friction`` (contact coefficient, in
+    [0, 10]) for movable ones; ``ground_friction`` Coulomb coefficient against the floor
+    (μ·g braking), in [0, 10]. A bad value raises ``ValueError`` naming the key
+    (``obstacle.mass``; loaded from TOML, ``config.obstacles[2].mass``).
     """
 
     shape: str = "box"
@@ -75,25 +171,17 @@ class Obstacle:
     ground_friction: float = 0.5
 
     def __post_init__(self) -> None:
-        _coerce_fields(self, "obstacle")
-        _check(self.shape in ("box", "circle"),
-               f"obstacle shape must be 'box' or 'circle', got {self.shape!r}")
-        _check(all(s > 0 for s in self.size),
-               f"obstacle size must be two positive widths [m], got {self.size}")
-        _check(_finite(self.radius) and self.radius > 0,
-               f"obstacle radius must be positive [m], got {self.radius}")
-        _check(_finite(self.mass) and self.mass > 0,
-               f"obstacle mass must be positive [kg], got {self.mass}")
-        _check(_finite(self.friction) and self.friction >= 0,
-               f"obstacle friction must be ≥ 0, got {self.friction}")
-        _check(_finite(self.ground_friction) and self.ground_friction >= 0,
-               f"obstacle ground_friction must be ≥ 0, got {self.ground_friction}")
+        _validate(self, "obstacle")
+        if self.shape not in ("box", "circle"):
+            raise _BadValue("obstacle", "shape", f"must be 'box' or 'circle', got {self.shape!r}")
 
 
 @dataclass(frozen=True)
 class RobotConfig:
     """The robot: a box footprint ``length`` (along body x) × ``width`` [m] centred on the
-    body origin, ``mass`` [kg], contact ``friction``."""
+    body origin, each in [0.001, 1000] m; ``mass`` in [0.001, 10000] kg; contact
+    ``friction`` in [0, 10]. A bad value raises ``ValueError`` naming the key
+    (``config.robot.mass``)."""
 
     length: float = 0.3
     width: float = 0.2
@@ -101,13 +189,7 @@ class RobotConfig:
     friction: float = 0.2
 
     def __post_init__(self) -> None:
-        _coerce_fields(self, "robot")
-        _check(_finite(self.length, self.width) and self.length > 0 and self.width > 0,
-               f"robot length and width must be positive [m], got {self.length}, {self.width}")
-        _check(_finite(self.mass) and self.mass > 0,
-               f"robot mass must be positive [kg], got {self.mass}")
-        _check(_finite(self.friction) and self.friction >= 0,
-               f"robot friction must be ≥ 0, got {self.friction}")
+        _validate(self, "config.robot")
 
     @property
     def radius(self) -> float:
@@ -117,8 +199,11 @@ class RobotConfig:
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """Camera mount ``T_robot_camera = (x, y, theta)`` [m, m, rad], full field of view
-    ``fov`` [rad] and ``max_range`` [m]. The default is the lecture's ``trans(0.1, 0)``."""
+    """Camera mount ``T_robot_camera = (x, y, theta)`` [m, m, rad], ``x, y`` each in
+    [-10000, 10000] m, ``theta`` in [-1000, 1000] rad; full field of view ``fov`` in
+    [1e-06, 2π] rad; ``max_range`` in [0.001, 10000] m. The default is the lecture's
+    ``trans(0.1, 0)``. A bad value raises ``ValueError`` naming the key
+    (``config.camera.fov``)."""
 
     x: float = 0.1
     y: float = 0.0
@@ -131,8 +216,8 @@ class CameraConfig:
         return CameraMount(SE2.from_xytheta(self.x, self.y, self.theta), self.fov, self.max_range)
 
     def __post_init__(self) -> None:
-        _coerce_fields(self, "camera")
-        self.mount()  # validates fov and max_range
+        _validate(self, "config.camera")
+        self.mount()  # the mount's own checks (fov and max_range: in the ranges above)
 
 
 def _default_obstacles() -> tuple[Obstacle, ...]:
@@ -152,16 +237,35 @@ def _default_landmarks() -> tuple[tuple[float, float], ...]:
 class WorldConfig:
     """Everything that defines a world.
 
-    ``arena``: width × height [m] inside the walls, centred on the origin; ``walls``: build
-    them; ``wall_thickness`` [m]; ``dt``: control period [s]; ``substeps``: physics steps per
-    control step (at least; more are used when a command moves fast, so that no point of the
-    robot moves more than ``max_substep_motion`` [m] per substep); ``collision_slop``: allowed
-    overlap [m]; ``max_delta_translation`` [m] and ``max_delta_rotation`` [rad]: the largest
-    delta one step accepts; ``skip_free_steps``: a step that provably touches nothing (no
-    shape within its reach, every movable obstacle at rest) skips the physics and lands on
-    the analytic target, which is where the simulated step ends too (pymunk's contact
-    caches do not advance, so a later contact with a movable obstacle may resolve slightly
-    differently than with skipping off; results stay deterministic).
+    Every number has a stated closed range; a value outside it, a non-finite number, a bool
+    given for a number, or a value of the wrong type (``robot`` not a ``RobotConfig``,
+    ``camera`` not a ``CameraConfig``, an obstacle not an ``Obstacle``) raises
+    ``ValueError`` naming the key with its path, e.g. ``config.robot.mass must be in
+    [0.001, 10000] kg, got 1e+308`` (``ValueError`` for wrong types too, as the values come
+    from user data: TOML files and recordings).
+
+    - ``arena``: width × height [m] inside the walls, centred on the origin, each in
+      [0.001, 10000] m; ``walls``: build them; ``wall_thickness`` in [0.001, 1000] m.
+    - ``obstacles``: at most 10000 ``Obstacle`` values; ``robot``: a ``RobotConfig``;
+      ``camera``: a ``CameraConfig``; ``landmarks``: at most 10000 ``(x, y)`` points, each
+      coordinate in [-10000, 10000] m.
+    - ``dt``: control period in [0.0001, 10] s; ``substeps``: physics steps per control step,
+      an integer in [1, 10000] (at least; more are used when a command moves fast, so that no
+      point of the robot moves more than ``max_substep_motion`` per substep);
+      ``max_substep_motion`` in [0.0001, 10] m, below ``wall_thickness``;
+      ``solver_iterations``: an integer in [1, 10000].
+    - ``max_step_travel`` in [1e-06, 100] m: the most any point of the robot may travel along
+      a command's path in one step (the arc of a world-frame rotation, not only the delta's
+      translation); ``max_step_travel / max_substep_motion`` must be ≤ 100000, as it bounds
+      the substeps of one step.
+    - ``collision_slop``: allowed overlap in [1e-06, 1] m, below ``wall_thickness``.
+    - ``max_delta_translation`` in [1e-06, 1000] m and ``max_delta_rotation`` in [1e-06, π]
+      rad: the largest delta one step accepts.
+    - ``skip_free_steps``: a step that provably touches nothing (no shape within its reach,
+      every movable obstacle at rest) skips the physics and lands on the analytic target,
+      which is where the simulated step ends too (pymunk's contact caches do not advance, so
+      a later contact with a movable obstacle may resolve slightly differently than with
+      skipping off; results stay deterministic).
     """
 
     arena: tuple[float, float] = (4.0, 4.0)
@@ -174,6 +278,7 @@ class WorldConfig:
     dt: float = 0.1
     substeps: int = 10
     max_substep_motion: float = 0.01
+    max_step_travel: float = 5.0
     collision_slop: float = 1e-3
     max_delta_translation: float = 0.5
     max_delta_rotation: float = math.pi / 2
@@ -181,43 +286,32 @@ class WorldConfig:
     skip_free_steps: bool = True
 
     def __post_init__(self) -> None:
-        _coerce_fields(self, "config")
-        _check(min(self.arena) > 0, f"arena must be two positive sizes [m], got {self.arena}")
-        for name in ("obstacles", "landmarks"):
-            _check(isinstance(getattr(self, name), (list, tuple)),
-                   f"config.{name} must be a list, got {getattr(self, name)!r}")
-        _check(_finite(self.wall_thickness) and self.wall_thickness > 0,
-               f"wall_thickness must be positive [m], got {self.wall_thickness}")
+        _validate(self, "config")
+        for key, cls in (("robot", RobotConfig), ("camera", CameraConfig)):
+            if not isinstance(getattr(self, key), cls):
+                raise _BadValue("config", key, f"must be a {cls.__name__}, got "
+                                               f"{getattr(self, key)!r}")
+        _count("obstacles", self.obstacles)
+        for i, o in enumerate(self.obstacles):
+            if not isinstance(o, Obstacle):
+                raise _BadValue("config", f"obstacles[{i}]", f"must be an Obstacle, got {o!r}")
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
-        _check(all(isinstance(o, Obstacle) for o in self.obstacles),
-               "obstacles must be Obstacle values")
-        _check(all(isinstance(p, (list, tuple)) and len(p) == 2
-                   and all(_is_number(v) and math.isfinite(v) for v in p)
-                   for p in self.landmarks),
-               f"config.landmarks must be finite (x, y) pairs [m], got {self.landmarks!r}")
-        landmarks = tuple((float(p[0]), float(p[1])) for p in self.landmarks)
+        _count("landmarks", self.landmarks)
+        coordinate = _RANGES["WorldConfig"]["landmarks"]
+        landmarks = tuple(_pair("config", f"landmarks[{i}]", p, coordinate)
+                          for i, p in enumerate(self.landmarks))
         object.__setattr__(self, "landmarks", landmarks)
-        _check(_finite(self.dt) and self.dt > 0, f"dt must be positive [s], got {self.dt}")
-        _check(isinstance(self.substeps, int) and self.substeps >= 1,
-               f"substeps must be an integer ≥ 1, got {self.substeps!r}")
-        _check(isinstance(self.solver_iterations, int) and 1 <= self.solver_iterations <= 10_000,
-               f"solver_iterations must be an integer in [1, 10000], got "
-               f"{self.solver_iterations!r}")
-        for name in ("max_substep_motion", "collision_slop", "max_delta_translation",
-                     "max_delta_rotation"):
-            value = getattr(self, name)
-            _check(_finite(value) and value > 0, f"{name} must be positive, got {value}")
-        _check(self.max_delta_rotation <= math.pi,
-               f"max_delta_rotation must be ≤ π rad, got {self.max_delta_rotation}")
-        _check(self.collision_slop < self.wall_thickness,
-               f"collision_slop ({self.collision_slop} m) must be below wall_thickness "
-               f"({self.wall_thickness} m)")
-        _check(self.max_substep_motion >= 1e-4,
-               f"max_substep_motion must be ≥ 1e-4 m (finer makes a step take millions of "
-               f"substeps), got {self.max_substep_motion}")
-        _check(self.max_substep_motion < self.wall_thickness,
-               f"max_substep_motion ({self.max_substep_motion} m) must be below "
-               f"wall_thickness ({self.wall_thickness} m), or the robot could tunnel")
+        for key in ("collision_slop", "max_substep_motion"):
+            if not getattr(self, key) < self.wall_thickness:
+                raise _BadValue("config", key, f"({getattr(self, key)} m) must be below "
+                                f"config.wall_thickness ({self.wall_thickness} m), or the "
+                                "robot could pass through a wall")
+        ratio = self.max_step_travel / self.max_substep_motion
+        if ratio > _MAX_TRAVEL_RATIO:
+            raise _BadValue("config", "max_step_travel", (
+                f"/ config.max_substep_motion ({self.max_step_travel} m / "
+                f"{self.max_substep_motion} m = {ratio:.6g}) must be ≤ {_MAX_TRAVEL_RATIO} "
+                "(it bounds the substeps of one step)"))
 
     # -- TOML -----------------------------------------------------------------------------
     @classmethod
@@ -225,15 +319,14 @@ class WorldConfig:
         """From a nested dict as read from TOML; unknown keys raise ``ValueError``."""
         values = _known_keys(cls, data, "config")
         if "robot" in values:
-            values["robot"] = RobotConfig(**_known_keys(RobotConfig, values["robot"], "robot"))
+            values["robot"] = RobotConfig(**_known_keys(RobotConfig, values["robot"],
+                                                        "config.robot"))
         if "camera" in values:
             values["camera"] = CameraConfig(**_known_keys(CameraConfig, values["camera"],
-                                                          "camera"))
+                                                          "config.camera"))
         if isinstance(values.get("obstacles"), list):
-            values["obstacles"] = tuple(
-                Obstacle(**_known_keys(Obstacle, o, f"obstacles[{i}]"))
-                for i, o in enumerate(values["obstacles"])
-            )
+            _count("obstacles", values["obstacles"])  # before building them all
+            values["obstacles"] = tuple(_obstacle(o, i) for i, o in enumerate(values["obstacles"]))
         return cls(**values)
 
     @classmethod
@@ -263,6 +356,13 @@ class WorldConfig:
     def replace(self, **changes: Any) -> WorldConfig:
         """A copy with some fields changed (validated like a new config)."""
         return dataclasses.replace(self, **changes)
+
+
+def _obstacle(data: Any, i: int) -> Obstacle:
+    try:
+        return Obstacle(**_known_keys(Obstacle, data, f"config.obstacles[{i}]"))
+    except _BadValue as err:
+        raise err.at(f"config.obstacles[{i}]") from None
 
 
 def _known_keys(cls: type, data: Any, where: str) -> dict[str, Any]:

@@ -1,0 +1,174 @@
+"""``Recorder``: a world observer that writes its run to a rerun ``.rrd`` file.
+
+It owns the file (the ``RecordingStream``), the recording properties and the life cycle:
+opened on the first ``on_reset`` from ``EpisodeStart.config`` (the static part: blueprint,
+properties, the scene drawn once), fed ``StepResult``s, flushed by the row writer's policy
+and on close. The rows are ``se2sim.record.rows``'s, the drawing ``se2sim.record.scene``'s.
+"""
+
+from __future__ import annotations
+
+import atexit
+import datetime as dt
+import re
+import shlex
+import sys
+import uuid
+import warnings
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import rerun as rr
+
+from se2sim import schema
+from se2sim.lie import SE2
+from se2sim.record.rows import RowWriter
+from se2sim.record.scene import SceneDrawer
+
+if TYPE_CHECKING:
+    from se2sim.world import EpisodeStart, StepResult, WorldConfig
+
+APPLICATION_ID = "se2sim"
+
+
+def default_path(name: str, log_dir: str | Path = "logs") -> Path:
+    """``<log_dir>/<name>-<YYYYmmdd-HHMMSS>.rrd`` with a unique suffix if that exists."""
+    safe = re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "run"
+    stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    path = Path(log_dir) / f"{safe}-{stamp}.rrd"
+    k = 1
+    while path.exists():
+        k += 1
+        path = Path(log_dir) / f"{safe}-{stamp}-{k}.rrd"
+    return path
+
+
+class Recorder:
+    """Writes a world's run to an ``.rrd`` file, buffered and sent in columns.
+
+    ``name``: scenario name (file name and recording property); ``path``: output file
+    (default ``default_path(name, log_dir)``); ``flush_every``: steps buffered before they
+    are sent; ``flush_seconds``: a step also flushes the buffer when this much wall-clock
+    time passed since the last flush (so a crash mid-run loses at most about that much of
+    a busy run; the buffer is checked when a step arrives); ``properties``: extra string
+    properties to store.
+    """
+
+    def __init__(self, name: str = "run", path: str | Path | None = None, *,
+                 log_dir: str | Path = "logs", flush_every: int = 1000,
+                 flush_seconds: float = 1.0,
+                 properties: dict[str, str] | None = None) -> None:
+        if not isinstance(flush_every, int) or flush_every < 1:
+            raise ValueError(f"flush_every must be an integer ≥ 1, got {flush_every!r}")
+        if not flush_seconds > 0:
+            raise ValueError(f"flush_seconds must be > 0 s, got {flush_seconds!r}")
+        self.name = name
+        self.path = Path(path) if path is not None else default_path(name, log_dir)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._extra_properties = dict(properties or {})
+        recording_id = f"{re.sub(r'[^A-Za-z0-9_-]+', '_', name)}-{uuid.uuid4().hex[:12]}"
+        self.stream = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+        self.rows = RowWriter(self.stream, flush_every, float(flush_seconds))
+        self.scene: SceneDrawer | None = None  # made when the recording opens
+        self._closed = False
+        self._warned_closed = False
+        atexit.register(self.close)
+
+    @property
+    def flush_every(self) -> int:
+        """Rows buffered before they are sent."""
+        return self.rows.flush_every
+
+    @property
+    def flush_seconds(self) -> float:
+        """[s] wall-clock time after which a step flushes the buffer."""
+        return self.rows.flush_seconds
+
+    # -- context manager --------------------------------------------------------------------
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- world observer -------------------------------------------------------------------
+    def on_reset(self, start: EpisodeStart) -> None:
+        """A new episode: open the recording on the first one; the start pose becomes a row
+        with the episode's first step."""
+        if self._closed_warning():
+            return
+        if self.scene is None:
+            self._open(start.config)
+        elif start.config != self.scene.config:
+            raise ValueError("a Recorder records one world; make a new Recorder for another")
+        self.rows.reset(start)
+
+    def on_step(self, result: StepResult) -> None:
+        """One control step: buffer it; flush when the row writer says it is time."""
+        if self._closed_warning():
+            return
+        self.rows.step(result)
+        if self.rows.due():
+            self.flush()
+
+    # -- extras -----------------------------------------------------------------------------
+    def log_goal(self, T_world_goal: SE2) -> None:
+        """Draw a goal pose from the current step on."""
+        scene = self._require_open()
+        self.rows.begin()
+        self.flush()
+        self.stream.set_time(schema.STEP_TIMELINE, sequence=max(self.rows.row, 0))
+        self.stream.set_time(schema.SIM_TIMELINE, duration=self.rows.sim_ns * 1e-9)
+        scene.log_goal(T_world_goal)
+
+    def log_scalar(self, name: str, value: float) -> None:
+        """A scalar time series ``/plots/<name>`` (e.g. ``reward``) at the current step."""
+        self._require_open()
+        if not re.fullmatch(r"[A-Za-z0-9_]+", name):
+            raise ValueError(f"name must be letters, digits or _, got {name!r}")
+        self.rows.scalar(name, value)
+
+    # -- writing ----------------------------------------------------------------------------
+    def _open(self, config: WorldConfig) -> None:
+        self.scene = SceneDrawer(self.stream, config)
+        self.stream.save(self.path, default_blueprint=self.scene.blueprint())
+        props = schema.recording_properties(self.name, config.to_toml(), shlex.join(sys.argv),
+                                            self._extra_properties)
+        self.stream.send_property(schema.PROPERTIES,
+                                  rr.AnyValues(**props))  # type: ignore[arg-type]
+        self.scene.log_static()
+        self.stream.flush()  # the config and the scene reach the file before any step
+
+    def flush(self) -> None:
+        """Send the buffered steps to the file now."""
+        if self.scene is None:
+            return
+        block = self.rows.flush()
+        if block is None:
+            return
+        self.scene.draw(block)
+        self.stream.flush()
+
+    def _require_open(self) -> SceneDrawer:
+        if self.scene is None:
+            raise RuntimeError("the recorder has no world yet: pass it as World(recorder=...)")
+        return self.scene
+
+    def close(self) -> None:
+        """Flush what is buffered and finish the file (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        atexit.unregister(self.close)
+        if self.scene is not None:
+            self.rows.finish()
+            self.flush()
+        self.stream.disconnect()
+
+    def _closed_warning(self) -> bool:
+        """Whether the recorder is closed (warns once: later steps are not recorded)."""
+        if self._closed and not self._warned_closed:
+            self._warned_closed = True
+            warnings.warn(f"the recorder of {self.path} is closed: later steps are not "
+                          "recorded", RuntimeWarning, stacklevel=3)
+        return self._closed
