@@ -73,26 +73,43 @@ CHEAP = WorldConfig(walls=False, obstacles=(), substeps=1)
 
 # -- 1. recording vs simulation -------------------------------------------------------------
 class TimedRecorder(Recorder):
-    """A Recorder that adds up the time spent in its own methods (ns)."""
+    """A Recorder that adds up the time spent in its own methods and those of its row
+    writer and scene drawer (ns), keyed ``on_step``, ``rows._add_row``, ``scene.draw``, ..."""
 
-    PARTS = ("on_step", "flush", "close", "_add_row", "_send_rows", "_send_scalars")
+    PARTS = ("on_step", "flush", "close")
+    ROW_PARTS = ("_add_row", "_send_rows", "_send_scalars")
+    SCENE_PARTS = ("draw",)
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         self.spent: dict[str, int] = defaultdict(int)
+        self._active: list[str] = []  # the timed calls in progress, outermost first
         super().__init__(*args, **kwargs)
-        for name in self.PARTS:
-            if hasattr(self, name):
-                setattr(self, name, self._timed(name, getattr(self, name)))
+        self._time_parts(self, "", self.PARTS)
+        self._time_parts(self.rows, "rows.", self.ROW_PARTS)
+
+    def _open(self, config: WorldConfig) -> None:
+        super()._open(config)  # the scene drawer is made here
+        self._time_parts(self.scene, "scene.", self.SCENE_PARTS)
+
+    def _time_parts(self, obj: Any, prefix: str, names: tuple[str, ...]) -> None:
+        for name in names:
+            setattr(obj, name, self._timed(prefix + name, getattr(obj, name)))
 
     def _timed(self, name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
         spent = self.spent
 
         def timed(*args: Any, **kwargs: Any) -> Any:
+            caller = self._active[-1] if self._active else ""
+            self._active.append(name)
             t0 = time.perf_counter_ns()
             try:
                 return fn(*args, **kwargs)
             finally:
-                spent[name] += time.perf_counter_ns() - t0
+                ns = time.perf_counter_ns() - t0
+                self._active.pop()
+                spent[name] += ns
+                if caller:  # e.g. "flush in on_step": a flush that a step triggered
+                    spent[f"{name} in {caller}"] += ns
 
         return timed
 
@@ -148,13 +165,14 @@ def bench_recording(name: str, config: WorldConfig, cmds: list[Command], repeats
     sp = timed.spent
     own = (sp["on_step"] + sp["close"]) / n / 1e3  # flush runs inside on_step or close
     print(f"  recorder's own Python time (instrumented run): {own:.1f} µs/step, of which")
-    buffering = sp["on_step"] - sp["flush"]
+    buffering = sp["on_step"] - sp["flush in on_step"]
     for label, ns in [
         ("on_step buffering (everything but flush)", buffering),
-        ("  _add_row (one row of references)", sp["_add_row"]),
+        ("  rows._add_row (one row of references)", sp["rows._add_row"]),
         ("flush (send_columns + stream.flush)", sp["flush"]),
-        ("  _send_rows (exact, plots, robot, trail, landmarks, obstacles)", sp["_send_rows"]),
-        ("  _send_scalars (log_scalar series)", sp["_send_scalars"]),
+        ("  rows._send_rows (exact, pose/command/contact plots)", sp["rows._send_rows"]),
+        ("  rows._send_scalars (log_scalar series)", sp["rows._send_scalars"]),
+        ("  scene.draw (robot, trail, landmarks, obstacles)", sp["scene.draw"]),
         ("close (last flush, finish the file)", sp["close"]),
     ]:
         print(f"    {label:<64} {ns / n / 1e3:7.1f}")
