@@ -121,9 +121,9 @@ def _parse_each(values: np.ndarray, kind: type[Frame] | type[Target], name: str
                 ) -> list[Frame | Target | None]:
     """Each string as a ``kind`` member (``None`` for ``""``), parsing each distinct value
     once."""
-    distinct, inverse = np.unique(values, return_inverse=True)
+    texts = values.tolist()
     try:
-        members = [kind.parse(v, name) if v else None for v in distinct.tolist()]
+        member = {v: kind.parse(v, name) if v else None for v in set(texts)}
     except ValueError as err:
         raise SchemaError(f"{STEP_ENTITY}: {err}") from None
-    return [members[i] for i in inverse.tolist()]
+    return [member[v] for v in texts]
