@@ -11,37 +11,45 @@ from typing import Any
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk_cffi import ffi, lib  # raw Chipmunk calls on the per-step path
 
 from se2sim.lie import SE2
 from se2sim.outlines import box_outline
 from se2sim.world.config import Obstacle, WorldConfig
+from se2sim.world.drive import Drive
 
 ROBOT_TYPE = 1
 STATIC_TYPE = 2
 MOVABLE_TYPE = 3
 GRAVITY = 9.81  # [m/s²], only for the obstacles' Coulomb friction against the floor
 
-VelocityFunc = Callable[[pymunk.Body, Any, float, float], None]
-PostSolve = Callable[[pymunk.Arbiter, pymunk.Space, Any], None]
+CollisionCallback = Callable[[pymunk.Arbiter, pymunk.Space, Any], None]
+ROBOT_CATEGORY = 0b1  # the robot's shape-filter category; every other shape has all bits
+_NOT_ROBOT = ffi.new("cpShapeFilter *", (0, pymunk.ShapeFilter.ALL_CATEGORIES(),
+                                         pymunk.ShapeFilter.ALL_MASKS() & ~ROBOT_CATEGORY))[0]
 
 
 class Scene:
     """A pymunk ``Space`` holding the arena walls, the obstacles and the robot.
 
-    ``drive`` becomes the robot body's ``velocity_func``; ``on_robot_contact`` is called
-    after the solver for every contact of the robot.
+    ``drive`` moves the robot; ``on_robot_contact`` is called when a contact of the robot
+    begins (pymunk's ``begin``: once per new contact, not per substep).
     """
 
-    def __init__(self, config: WorldConfig, drive: VelocityFunc,
-                 on_robot_contact: PostSolve) -> None:
+    def __init__(self, config: WorldConfig, on_robot_contact: CollisionCallback) -> None:
         self.config = config
         self.space = self._make_space()
         self.labels: dict[pymunk.Shape, str] = {}
         self.movable: list[tuple[pymunk.Body, Obstacle]] = []
         self._build_walls()
         self._build_obstacles()
-        self.robot, self.robot_shape = self._build_robot(drive)
-        self.space.on_collision(ROBOT_TYPE, None, post_solve=on_robot_contact)
+        self.robot, self.robot_shape = self._build_robot()
+        self.drive = Drive(self.space, self.robot, [body for body, _ in self.movable])
+        self.space.on_collision(ROBOT_TYPE, None, begin=on_robot_contact)
+        self.space.step(0.0)  # runs pymunk's one-time body checks; a zero step moves nothing
+        self._space = self.space._space
+        self._robot = self.robot._body
+        self._movable = [(body._body, _reach_of(ob)) for body, ob in self.movable]
 
     def _make_space(self) -> pymunk.Space:
         space = pymunk.Space()
@@ -117,11 +125,11 @@ class Scene:
             joint.max_bias = 0.0  # brake motion only; never pull the body back
         return [slide, spin]
 
-    def _build_robot(self, drive: VelocityFunc) -> tuple[pymunk.Body, pymunk.Shape]:
+    def _build_robot(self) -> tuple[pymunk.Body, pymunk.Shape]:
         rc = self.config.robot
         body = pymunk.Body(rc.mass, pymunk.moment_for_box(rc.mass, (rc.length, rc.width)))
-        body.velocity_func = drive
         shape = pymunk.Poly.create_box(body, (rc.length, rc.width))
+        shape.filter = pymunk.ShapeFilter(categories=ROBOT_CATEGORY)
         shape.friction = rc.friction
         shape.elasticity = 0.0
         shape.collision_type = ROBOT_TYPE
@@ -139,12 +147,49 @@ class Scene:
         trans = np.array([complex(*b.position) for b in bodies])
         return SE2._make(rot, trans)
 
-    def place(self, body: pymunk.Body, x: float, y: float, angle: float) -> None:
-        body.position = (x, y)
-        body.angle = angle
-        body.velocity = (0.0, 0.0)
-        body.angular_velocity = 0.0
-        self.space.reindex_shapes_for_body(body)
+    def place_robot(self, x: float, y: float, angle: float) -> None:
+        """Put the robot at rest at ``(x, y)`` [m] with pymunk angle ``angle`` [rad]."""
+        robot = self._robot
+        lib.cpBodySetPosition(robot, (x, y))
+        lib.cpBodySetAngle(robot, angle)
+        lib.cpBodySetVelocity(robot, (0.0, 0.0))
+        lib.cpBodySetAngularVelocity(robot, 0.0)
+        lib.cpSpaceReindexShapesForBody(self._space, robot)
+
+    def robot_state(self) -> tuple[float, float, float]:
+        """The robot's ``(x, y, angle)`` [m, m, rad] as pymunk has it (angle unwrapped)."""
+        p = lib.cpBodyGetPosition(self._robot)
+        return p.x, p.y, lib.cpBodyGetAngle(self._robot)
+
+    def nothing_within(self, point: complex, distance: float) -> bool:
+        """Whether no shape but the robot's comes within ``distance`` [m] of ``point``."""
+        return lib.cpSpacePointQueryNearest(self._space, (point.real, point.imag), distance,
+                                            _NOT_ROBOT, ffi.NULL) == ffi.NULL
+
+    def obstacle_speed(self) -> float:
+        """The fastest any point of a movable obstacle moves now [m/s]."""
+        fastest = 0.0
+        for body, reach in self._movable:
+            v = lib.cpBodyGetVelocity(body)
+            speed = math.hypot(v.x, v.y) + abs(lib.cpBodyGetAngularVelocity(body)) * reach
+            fastest = max(fastest, speed)
+        return fastest
+
+    def stop_creeping_obstacles(self) -> bool:
+        """Set movable obstacles slower than 1e-9 m/s and rad/s at rest (floor friction
+        holds them; it leaves rounding-level velocities that would never reach zero);
+        whether all of them are now at rest."""
+        at_rest = True
+        for body, _ in self._movable:
+            v = lib.cpBodyGetVelocity(body)
+            w = lib.cpBodyGetAngularVelocity(body)
+            if v.x or v.y or w:
+                if math.hypot(v.x, v.y) <= 1e-9 and abs(w) <= 1e-9:
+                    lib.cpBodySetVelocity(body, (0.0, 0.0))
+                    lib.cpBodySetAngularVelocity(body, 0.0)
+                else:
+                    at_rest = False
+        return at_rest
 
     def deepest_overlap(self, shape: pymunk.Shape | None = None) -> tuple[str, float] | None:
         """The label of what ``shape`` (default: the robot) overlaps most deeply, and by how
@@ -188,6 +233,11 @@ class Scene:
             if overlap is not None:
                 raise ValueError(f"config: {label} overlaps the {overlap[0]} by "
                                  f"{overlap[1]:.3g} m")
+
+
+def _reach_of(ob: Obstacle) -> float:
+    """How far a point of the obstacle can be from its centre [m]."""
+    return 0.5 * math.hypot(*ob.size) if ob.shape == "box" else ob.radius
 
 
 def _depth(points: pymunk.ContactPointSet) -> float:

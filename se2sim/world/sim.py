@@ -2,25 +2,29 @@
 
 How a control step works (``World.step``):
 
-1. The command gives the exact target ``motion.target_pose(T, Δ, frame, target)`` and the
-   exact path to it, ``motion.path_poses`` at fractions ``s = k/n`` (a world-frame rotation
-   swings about the world origin along an arc, not a chord). ``n`` grows past
-   ``config.substeps`` when a command is fast, so that no point of the robot moves more
-   than ``config.max_substep_motion`` per substep (thinner than a wall: no tunnelling).
-   A world-frame rotation far from the origin is a long arc: it gets many substeps.
-2. Each substep, the robot's ``velocity_func`` — called by pymunk *inside* ``Space.step``,
-   before the contact solver — sets the chord velocity that reaches the next path pose in
-   one substep. The solver then removes whatever a wall or obstacle forbids; velocities set
-   outside the step would bypass it.
-3. Two settle substeps aiming at the final pose let the solver push out the last overlap
-   and integrate that push (pymunk moves bodies at the start of a step).
-4. No contact during the step: the pose is snapped to the analytic target, so free-space
+1. The command is checked once (a single finite rigid motion within the per-step limits)
+   and gives the exact target ``motion.target_pose(T, Δ, frame, target)``. Its path is a
+   screw motion; ``drive.path_travel`` is the farthest any point of the robot travels along
+   it (the arc of a world-frame turn, not the chord), refused above
+   ``config.max_step_travel``. The path is cut into ``n`` substeps so that no point moves
+   more than ``config.max_substep_motion`` per substep (thinner than a wall): ``n`` is
+   bounded by ``max_step_travel / max_substep_motion``.
+2. ``drive.Drive`` runs the path: a kinematic control body follows it exactly and two
+   capped joints pull the robot after it, solved by pymunk together with the contacts, in
+   C (no Python inside ``Space.step``). Two settle substeps hold the end pose. Every
+   simulated step starts and ends with the robot at rest, so no velocity carries over.
+3. No contact during the step: the pose is snapped to the analytic target, so free-space
    motion equals the group result bit for bit. Contact: the pose is read back from pymunk.
-5. A step that provably touches nothing — no shape within the reach of its path and every
-   movable obstacle at rest — skips 1–3 (``config.skip_free_steps``): it would end on the
+4. A step that provably touches nothing — no shape within the reach of its path and every
+   movable obstacle at rest — skips 2 (``config.skip_free_steps``): it would end on the
    analytic target anyway. ``StepResult.substeps`` is then 0. (pymunk's contact caches do
    not advance in a skipped step, so a later contact with a movable obstacle can resolve
    slightly differently than with skipping off; with fixed obstacles only it cannot.)
+
+The pose stays on the group: a rotation that drifted more than ``UNIT_DRIFT`` from unit
+(commands are accepted up to 1e-9 off) is projected back, so every recorded pose loads.
+An exception inside a pymunk callback is re-raised after the substep; an exception or a
+Ctrl-C during the physics abandons the step and the world refuses to step until ``reset``.
 
 Time per control step is exactly ``config.dt``, split into ``n + 2`` equal substeps.
 """
@@ -29,18 +33,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 import numpy as np
 import pymunk
 
 from se2sim.camera import Observation
 from se2sim.lie import SE2
-from se2sim.motion import Command, Frame, Target, path_poses, target_pose
+from se2sim.motion import Command, Frame, Target, target_pose
 from se2sim.world.config import WorldConfig
-from se2sim.world.scene import ROBOT_TYPE, STATIC_TYPE, Scene
+from se2sim.world.drive import path_travel
+from se2sim.world.scene import ROBOT_TYPE, Scene
 
-SETTLE_SUBSTEPS = 2  # substeps aiming at the final pose that end every control step
+SETTLE_SUBSTEPS = 2  # substeps holding the final pose that end every control step
+UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected back
 
 
 @dataclass(frozen=True)
@@ -72,10 +78,12 @@ class StepResult:
     ``T_world_robot`` after the step; ``commanded``: the exact target pose of the command;
     ``contact``: whether the robot touched anything during the step;
     ``contact_normal``: ``(2,)`` world-frame unit normal of the strongest contact, pointing
-    from the robot into what it touched (zeros without contact); ``contact_impulse``: total
-    contact impulse on the robot [N·s]; ``obstacle_poses``: ``(k,)`` poses of the movable
-    obstacles; ``substeps``: physics substeps used (the two settle substeps included; 0 when
-    the step provably touched nothing and skipped the physics); ``snap_error``: for a
+    from the robot into what it touched (the strongest held at the end of the step, else
+    the last one that began; zeros without contact); ``contact_impulse``: contact impulse
+    on the robot in the step's last substep [N·s] (0 when the contact ended before);
+    ``obstacle_poses``: ``(k,)`` poses of the movable obstacles; ``substeps``: physics
+    substeps used (the two settle substeps included; 0 when the step provably touched
+    nothing and skipped the physics); ``snap_error``: for a
     simulated step without contact, how far pymunk's own result was from the analytic
     target before the snap [m or rad, max over x, y, θ] (0 otherwise); ``step``: index of
     this step (1 for the first); ``time``: simulated time after it [s].
@@ -110,13 +118,16 @@ class World:
         self.mount = self.config.camera.mount()
         self.landmarks = np.array(self.config.landmarks, dtype=np.float64).reshape(-1, 2)
         self.recorder = recorder
-        self._goal = (0.0, 0.0, 0.0)
-        self._pressed: list[tuple[float, float]] = []  # fixed contact normals, last substep
-        self._speed_cap = (math.inf, math.inf)
+        self._radius = self.config.robot.radius
+        # The most substeps a step needs: max_step_travel bounds every point's path.
+        self._max_substeps = max(self.config.substeps, math.ceil(
+            self.config.max_step_travel / self.config.max_substep_motion))
         self._contact = _ContactLog()
         self._scene = self._new_scene()
         self._scene.check_obstacles()
         self._pose = SE2.identity()
+        self._obstacle_poses = self._scene.obstacle_poses()
+        self._broken: str | None = None
         self.step_count = 0
         self.time = 0.0
         self.reset(start)
@@ -142,7 +153,7 @@ class World:
         return self.mount.observe(self._pose, self.landmarks)
 
     def _new_scene(self) -> Scene:
-        return Scene(self.config, self._drive, self._contact.on_post_solve)
+        return Scene(self.config, self._contact.on_begin)
 
     @property
     def space(self) -> pymunk.Space:
@@ -151,23 +162,18 @@ class World:
 
     def obstacle_poses(self) -> SE2:
         """Poses ``(k,)`` of the movable obstacles, in config order."""
-        return self._scene.obstacle_poses()
+        return self._obstacle_poses
 
     def reset(self, T_world_robot: SE2 | None = None) -> SE2:
         """Start an episode: a fresh physics scene, the robot at ``T_world_robot`` (default:
         the origin), the movable obstacles at their configured poses, time at 0.
-        ``ValueError`` if the robot would overlap something (the world is then left as it
-        was)."""
+        ``ValueError`` if the robot would overlap something or lie outside the arena (the
+        world is then left as it was)."""
         T = SE2.identity() if T_world_robot is None else T_world_robot
-        if not isinstance(T, SE2) or T.shape != ():
-            raise ValueError("T_world_robot must be a single SE2 pose")
-        c, s, x, y = T.params.tolist()
-        if not all(map(math.isfinite, (c, s, x, y))):
-            raise ValueError(f"T_world_robot must be finite, got {T}")
-        if abs(math.hypot(c, s) - 1.0) > 1e-9:
-            raise ValueError("T_world_robot's rotation is not unit (use .normalized())")
+        _check_single_pose("T_world_robot", T)
+        T = _on_group(T)
         scene = self._new_scene()
-        scene.place(scene.robot, T.x, T.y, T.theta)
+        scene.place_robot(T.x, T.y, T.theta)
         overlap = scene.deepest_overlap()
         if overlap is not None:
             label, depth = overlap
@@ -178,79 +184,98 @@ class World:
                              "(centred on the origin)")
         self._scene = scene
         self._pose = T
+        self._angle = T.theta  # pymunk's unwrapped robot angle
+        self._obstacle_poses = scene.obstacle_poses()
+        self._contact.new_episode()
+        self._broken = None
         self.step_count = 0
         self.time = 0.0
         if self.recorder is not None:
-            self.recorder.on_reset(EpisodeStart(self.config, T, self.obstacle_poses()))
+            self.recorder.on_reset(EpisodeStart(self.config, T, self._obstacle_poses))
         return T
 
     # -- stepping -------------------------------------------------------------------------
     def check_delta(self, delta: SE2) -> None:
         """``ValueError`` unless ``delta`` is one finite rigid motion within the per-step
-        limits."""
-        if not isinstance(delta, SE2) or delta.shape != ():
-            what = f"an SE2 of shape {delta.shape}" if isinstance(delta, SE2) else \
-                type(delta).__name__
-            raise ValueError(f"delta must be a single SE2 pose, got {what}")
-        c, s, x, y = delta.params.tolist()
-        if not all(map(math.isfinite, (c, s, x, y))):
-            raise ValueError(f"delta must be finite, got {delta}")
-        norm_error = abs(math.hypot(c, s) - 1.0)
-        if norm_error > 1e-9:
-            raise ValueError(f"delta's rotation is not unit: ||R| − 1| = {norm_error:.1e} > 1e-9"
-                             " (use delta.normalized())")
+        limits of translation and rotation (the path's travel depends on the pose too: it
+        is checked by ``step``)."""
+        self._checked_turn(delta)
+
+    def _checked_turn(self, delta: SE2) -> float:
+        """``check_delta``, returning the delta's angle [rad] in (−π, π]."""
+        r, t = _check_single_pose("delta", delta)
         cfg = self.config
-        dist = math.hypot(x, y)
+        dist = abs(t)
         if dist > cfg.max_delta_translation:
             raise ValueError(f"delta translation {dist:.9g} m exceeds max_delta_translation "
                              f"{cfg.max_delta_translation:.9g} m")
-        turn = abs(math.atan2(s, c))
-        if turn > cfg.max_delta_rotation:
-            raise ValueError(f"delta rotation {turn:.9g} rad exceeds max_delta_rotation "
+        turn = math.atan2(r.imag, r.real)
+        if abs(turn) > cfg.max_delta_rotation:
+            raise ValueError(f"delta rotation {abs(turn):.9g} rad exceeds max_delta_rotation "
                              f"{cfg.max_delta_rotation:.9g} rad")
+        return turn
 
     def step(self, delta: SE2, frame: Frame | str = Frame.BODY,
              target: Target | str = Target.ROBOT) -> StepResult:
-        """Drive the robot (or its camera) by ``delta`` read in ``frame`` over one ``dt``."""
-        self.check_delta(delta)
-        frame = Frame.parse(frame)
-        target = Target.parse(target)
+        """Drive the robot (or its camera) by ``delta`` read in ``frame`` over one ``dt``.
+
+        ``ValueError`` (and nothing changes) for a delta that is not a single finite rigid
+        motion, exceeds ``max_delta_translation`` / ``max_delta_rotation``, or whose path
+        would move a point of the robot farther than ``max_step_travel``."""
+        if self._broken is not None:
+            raise RuntimeError(f"the world's last step was abandoned ({self._broken}); "
+                               "call reset() to start a new episode")
+        frame = frame if type(frame) is Frame else Frame.parse(frame, "frame")
+        target = target if type(target) is Target else Target.parse(target, "target")
+        turn = self._checked_turn(delta)  # the robot's heading turns by the delta's angle
+        cfg = self.config
         T_start = self._pose
-        commanded = target_pose(T_start, delta, frame, target, self.T_robot_camera)
-        xi = delta.log()
-        reach = self._reach(T_start, xi, frame, target)
-        self._contact.clear()
-        self._stop_creeping_obstacles()
-        robot = self._scene.robot
-        angle0 = robot.angle  # unwrapped, as pymunk keeps it
+        commanded = _on_group(target_pose(T_start, delta, frame, target, self.T_robot_camera))
+        start = cast(complex, T_start._trans)
+        displacement = cast(complex, commanded._trans) - start
+        travel = path_travel(displacement, turn, self._radius)
+        if travel > cfg.max_step_travel:
+            raise ValueError(
+                f"delta's path moves a point of the robot {travel:.6g} m (along the arc, in "
+                f"frame {frame.value!r} from x={T_start.x:.6g}, y={T_start.y:.6g}), more "
+                f"than max_step_travel {cfg.max_step_travel:.6g} m")
+        scene = self._scene
+        angle0 = self._angle
         snap_error = 0.0
-        if self.config.skip_free_steps and self._nothing_in_reach(T_start, reach):
+        contact = self._contact
+        obstacles_at_rest = scene.stop_creeping_obstacles()
+        if (cfg.skip_free_steps and obstacles_at_rest
+                and scene.nothing_within(start,
+                                         travel + self._radius + cfg.max_substep_motion)):
             substeps = 0  # proven contact-free: the physics would end on `commanded` too
+            contact.skipped()
         else:
-            substeps = self._simulate(T_start, delta, xi, frame, target, commanded, reach)
-        if self._contact.touched:
-            pos = robot.position
-            self._pose = SE2.from_xytheta(pos.x, pos.y, robot.angle)
+            substeps = self._simulate(displacement, turn, travel, obstacles_at_rest)
+        if contact.touched:
+            x, y, angle = scene.robot_state()
+            self._pose = SE2.from_xytheta(x, y, angle)
+            self._angle = angle
         else:
-            pos, angle = robot.position, robot.angle
             # The snapped angle depends on the start angle only, so a skipped and a
             # simulated free step leave the robot body in the same state.
             snapped = angle0 + _wrap(commanded.theta - angle0)
             if substeps:
-                snap_error = max(abs(pos.x - commanded.x), abs(pos.y - commanded.y),
+                x, y, angle = scene.robot_state()
+                snap_error = max(abs(x - commanded.x), abs(y - commanded.y),
                                  abs(angle - snapped))
-            self._scene.place(robot, commanded.x, commanded.y, snapped)
+            scene.place_robot(commanded.x, commanded.y, snapped)
             self._pose = commanded
+            self._angle = snapped
         self.step_count += 1
-        self.time = self.step_count * self.config.dt
+        self.time = self.step_count * cfg.dt
         result = StepResult(
             command=Command._trusted(delta, frame, target),
             pose=self._pose,
             commanded=commanded,
-            contact=self._contact.touched,
-            contact_normal=self._contact.normal.copy(),
-            contact_impulse=self._contact.impulse,
-            obstacle_poses=self.obstacle_poses(),
+            contact=contact.touched,
+            contact_normal=contact.normal_array(),
+            contact_impulse=contact.impulse,
+            obstacle_poses=self._obstacle_poses,
             substeps=substeps,
             snap_error=snap_error,
             step=self.step_count,
@@ -260,118 +285,139 @@ class World:
             self.recorder.on_step(result)
         return result
 
-    def _reach(self, T_start: SE2, xi: np.ndarray, frame: Frame, target: Target) -> float:
-        """An upper bound [m] of how far any point of the robot moves along the command's
-        path ``Exp(sξ)``, s in [0, 1]: ``|v| + |ω| (r_robot + r_pivot)``, where ``r_pivot``
-        is how far the robot origin is from the centre the motion turns about (the world
-        origin for world-frame commands, the camera for camera targets)."""
-        vx, vy, w = xi.tolist()
-        pivot = math.hypot(T_start.x, T_start.y) if frame == Frame.WORLD else 0.0
-        if target == Target.CAMERA:
-            pivot += math.hypot(self.T_robot_camera.x, self.T_robot_camera.y)
-        return math.hypot(vx, vy) + abs(w) * (self.config.robot.radius + pivot)
-
-    def _nothing_in_reach(self, T_start: SE2, reach: float) -> bool:
-        """Whether the step cannot touch anything: no shape within ``reach`` (+ the footprint
-        and a margin) of the robot, and every movable obstacle at rest."""
-        scene = self._scene
-        for body, _ in scene.movable:
-            if body.velocity.x or body.velocity.y or body.angular_velocity:
-                return False
-        d = reach + self.config.robot.radius + self.config.max_substep_motion
-        box = pymunk.BB(T_start.x - d, T_start.y - d, T_start.x + d, T_start.y + d)
-        return all(hit is scene.robot_shape
-                   for hit in scene.space.bb_query(box, pymunk.ShapeFilter()))
-
-    def _stop_creeping_obstacles(self) -> None:
-        """Movable obstacles slower than 1e-9 m/s and rad/s are set at rest: floor friction
-        holds them (it leaves rounding-level velocities that would never reach zero)."""
-        for body, _ in self._scene.movable:
-            v, w = body.velocity, body.angular_velocity
-            if (v.x or v.y or w) and v.length <= 1e-9 and abs(w) <= 1e-9:
-                body.velocity = (0.0, 0.0)
-                body.angular_velocity = 0.0
-
-    def _simulate(self, T_start: SE2, delta: SE2, xi: np.ndarray, frame: Frame,
-                  target: Target, commanded: SE2, reach: float) -> int:
+    def _simulate(self, displacement: complex, turn: float, travel: float,
+                  obstacles_at_rest: bool) -> int:
         """Drive the robot through pymunk along the command's path; the substeps used."""
         cfg = self.config
-        n = max(cfg.substeps, math.ceil(reach / cfg.max_substep_motion))
-        s = np.arange(1, n + 1, dtype=np.float64) / n
-        xyt = path_poses(T_start, delta, s, frame, target, self.T_robot_camera).as_xytheta()
-        xyt[-1] = (commanded.x, commanded.y, commanded.theta)
-        w = float(xi[2])
+        scene = self._scene
+        n = max(cfg.substeps, math.ceil(travel / cfg.max_substep_motion))
+        if not obstacles_at_rest:  # a sliding obstacle moves no more per substep
+            n = max(n, math.ceil(scene.obstacle_speed() * cfg.dt / cfg.max_substep_motion))
+        n = min(n, self._max_substeps)
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
-        robot = self._scene.robot
-        angles = robot.angle + w * s  # θ(s) = θ0 + sω exactly, unwrapped
-        goals = list(zip(xyt[:, 0].tolist(), xyt[:, 1].tolist(), angles.tolist(), strict=True))
-        # Speed caps: twice the fastest chord (reach / n bounds every point's motion per
-        # substep); turning at least fast enough to take back a spin a contact gave.
-        turn = max(2.0 * abs(w) / n, cfg.max_substep_motion / cfg.robot.radius)
-        self._speed_cap = (2.0 * reach / n / h, turn / h)
-        robot.activate()
-        space = self._scene.space
+        x, y = self._pose.x, self._pose.y
         contact = self._contact
-        for goal in goals + [goals[-1]] * SETTLE_SUBSTEPS:
-            # Settle: two more substeps aiming at the final pose. pymunk moves bodies at the
-            # *start* of a step with the velocities the previous step solved, so the first
-            # one sees the overlap the last chord made and the second one integrates the
-            # push-out.
-            self._goal = goal
-            self._pressed = contact.fixed_normals
-            contact.fixed_normals = []
-            space.step(h)
+        contact.start_step()
+        try:
+            scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
+                            travel, cfg.max_substep_motion, self._radius)
+            if contact.error is not None:
+                raise contact.error
+            contact.finish_step(scene.robot)
+            if contact.error is not None:
+                raise contact.error
+        except BaseException as err:  # Ctrl-C, or an error a pymunk callback raised
+            contact.error = None
+            self._broken = f"{type(err).__name__} during the physics of step " \
+                           f"{self.step_count + 1}"
+            raise
+        if scene.movable:
+            self._obstacle_poses = scene.obstacle_poses()
         return n + SETTLE_SUBSTEPS
-
-    def _drive(self, body: pymunk.Body, gravity: Any, damping: float, dt: float) -> None:
-        """Velocity update of the robot: the chord velocity to the current goal, capped."""
-        gx, gy, ga = self._goal
-        v_cap, w_cap = self._speed_cap
-        w = (ga - body.angle) / dt
-        body.angular_velocity = max(-w_cap, min(w_cap, w))
-        pos = body.position
-        vx, vy = (gx - pos.x) / dt, (gy - pos.y) / dt
-        for nx, ny in self._pressed:
-            # Don't drive into a wall or fixed obstacle it touched last substep: the solver
-            # would stop it anyway, but a hard push into a two-point contact makes its
-            # sequential impulses spin the robot. Pushing movable obstacles is unaffected.
-            into = vx * nx + vy * ny
-            if into > 0.0:
-                vx, vy = vx - into * nx, vy - into * ny
-        speed = math.hypot(vx, vy)
-        if speed > v_cap:
-            vx, vy = vx * v_cap / speed, vy * v_cap / speed
-        body.velocity = (vx, vy)
 
 
 class _ContactLog:
-    """Collects the robot's contacts (a pymunk post-solve callback): over one control step
-    for the result, and per substep the normals of fixed things the robot presses on."""
+    """The robot's contacts over one control step, read without Python in the substeps: a
+    pymunk ``begin`` callback marks each new contact; the contacts still held when the
+    step ends are read once, for the strongest normal and the impulse. A contact held over
+    from the previous step counts as touching (the robot starts at rest, against it).
+
+    An exception inside a callback (which cffi would print and swallow) is kept in
+    ``error`` for the world to raise after the substep."""
 
     def __init__(self) -> None:
-        self.clear()
+        self.error: BaseException | None = None
+        self.new_episode()
 
-    def clear(self) -> None:
+    def new_episode(self) -> None:
+        self.held = False  # contacts held at the end of the last step
+        self.skipped()
+
+    def skipped(self) -> None:
+        """A step whose physics was skipped: nothing touched, nothing held."""
         self.touched = False
         self.impulse = 0.0
-        self.normal = np.zeros(2)
-        self._strongest = -1.0
-        self.fixed_normals: list[tuple[float, float]] = []
+        self.normal = (0.0, 0.0)
 
-    def on_post_solve(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        self.touched = True
-        j = arbiter.total_impulse.length
-        self.impulse += j
-        first, second = arbiter.shapes  # (each access builds new wrappers: read once)
-        robot_first = first.collision_type == ROBOT_TYPE
-        other = second if robot_first else first
-        n = arbiter.normal
-        sign = 1.0 if robot_first else -1.0
-        if other.collision_type == STATIC_TYPE:
-            self.fixed_normals.append((sign * n.x, sign * n.y))
-        if j > self._strongest:
-            self._strongest = j
-            self.normal = np.array([sign * n.x, sign * n.y])
+    def start_step(self) -> None:
+        self.touched = self.held
+        self.impulse = 0.0
+        self.normal = self.normal if self.held else (0.0, 0.0)
+
+    def normal_array(self) -> np.ndarray:
+        if self.normal == (0.0, 0.0):
+            return _NO_NORMAL
+        return np.array(self.normal)
+
+    def on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        try:
+            self.touched = True
+            self.normal = _normal_from_robot(arbiter)
+        except BaseException as err:  # cffi would swallow it
+            self.error = self.error or err
+
+    def finish_step(self, robot: pymunk.Body) -> None:
+        """Read the contacts held at the end of the step (only after one began or was
+        held: otherwise there are none)."""
+        if not self.touched:
+            self.held = False
+            return
+        strongest = [-1.0]
+        held = [False]
+
+        def visit(arbiter: pymunk.Arbiter) -> None:
+            try:
+                held[0] = True
+                j = arbiter.total_impulse.length
+                self.impulse += j
+                if j > strongest[0]:
+                    strongest[0] = j
+                    self.normal = _normal_from_robot(arbiter)
+            except BaseException as err:  # cffi would swallow it
+                self.error = self.error or err
+
+        robot.each_arbiter(visit)
+        self.held = held[0]
+
+
+def _normal_from_robot(arbiter: pymunk.Arbiter) -> tuple[float, float]:
+    """The contact normal, pointing from the robot into what it touches."""
+    first = arbiter.shapes[0]  # (each access builds new wrappers: read once)
+    n = arbiter.normal
+    sign = 1.0 if first.collision_type == ROBOT_TYPE else -1.0
+    return (sign * n.x, sign * n.y)
+
+
+_NO_NORMAL = np.zeros(2)
+_NO_NORMAL.flags.writeable = False
+
+
+def _check_single_pose(name: str, T: Any) -> tuple[complex, complex]:
+    """``T``'s rotation and translation as complex numbers; ``ValueError`` naming ``name``
+    unless ``T`` is one finite ``SE2`` whose rotation is unit within 1e-9 (the boundary
+    check for user poses and commands)."""
+    if not isinstance(T, SE2) or T.shape != ():
+        what = f"an SE2 of shape {T.shape}" if isinstance(T, SE2) else type(T).__name__
+        raise ValueError(f"{name} must be a single SE2 pose, got {what}")
+    r, t = cast(complex, T._rot), cast(complex, T._trans)
+    if not (math.isfinite(r.real) and math.isfinite(r.imag) and math.isfinite(t.real)
+            and math.isfinite(t.imag)):
+        raise ValueError(f"{name} must be finite, got {T}")
+    norm_error = abs(abs(r) - 1.0)
+    if norm_error > 1e-9:
+        raise ValueError(f"{name}'s rotation is not unit: ||R| − 1| = {norm_error:.1e} > 1e-9"
+                         " (use .normalized())")
+    return r, t
+
+
+def _on_group(T: SE2) -> SE2:
+    """``T`` with its rotation projected back onto the unit circle when it drifted more
+    than ``UNIT_DRIFT``; ``T`` itself otherwise (exact results stay bit for bit)."""
+    r = cast(complex, T._rot)
+    norm = abs(r)
+    if abs(norm - 1.0) <= UNIT_DRIFT:
+        return T
+    return SE2._make(r / norm, T._trans)
 
 
 def _wrap(angle: float) -> float:

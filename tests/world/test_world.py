@@ -29,7 +29,9 @@ from se2sim.world.sim import ROBOT_TYPE
 
 PI = math.pi
 # The physics runs every step in these (the skip of provably free steps is tested apart).
-FREE = WorldConfig(walls=False, obstacles=(), skip_free_steps=False)  # nothing to touch
+# nothing to touch; a random walk drifts meters from the origin, where world-frame turns
+# travel far: room for them
+FREE = WorldConfig(walls=False, obstacles=(), skip_free_steps=False, max_step_travel=50.0)
 WALLS_ONLY = WorldConfig(obstacles=(), skip_free_steps=False)  # the default 4 m arena, empty
 FRAMES = ("body", "world", "aligned")
 TARGETS = ("robot", "camera")

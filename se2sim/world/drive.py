@@ -1,0 +1,187 @@
+"""The robot's drive: a kinematic control body that runs the command's exact path, and two
+capped joints that pull the robot after it, solved by pymunk together with the contacts.
+
+A command's exact path is a screw motion: every point of the robot turns about one fixed
+centre at the uniform rate ω (or translates, when ω = 0), whatever the frame the delta was
+read in and whether it moves the robot or its camera. With the robot origin ``p0`` and its
+exact end ``p1`` (complex numbers), ``D = p1 − p0`` and ``z = e^{iω/n}``, the ``n`` chords of
+the path are ``c_k = c_1 z^{k−1}`` with::
+
+    c_1 = D (z − 1) / (z^n − 1) = D · sin(ω/2n) / sin(ω/2) · e^{i (ω/2)(1/n − 1)}
+
+(``D / n`` when ω = 0): a geometric sequence, one complex product per substep, no
+trigonometry and no small-batch numpy. The farthest any point of the footprint (circumradius
+``r``) travels along that path is ``|D| · a / sin a + |ω| r`` with ``a = |ω| / 2``.
+
+Per substep the control body's velocity is set to the chord velocity (one raw Chipmunk call)
+and ``cpSpaceStep`` runs: no Python inside the step. The pivot joint (position) and the
+gear joint (heading) join the control body to the robot with full error correction per
+substep (``error_bias = 0``) and capped force: the drive can accelerate the robot along
+the path within one substep, but a contact, which has no cap, always wins against it —
+the solver, not Python, weighs the drive against walls and obstacles.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pymunk
+from pymunk._chipmunk_cffi import lib  # raw Chipmunk calls: the per-substep hot path
+
+_set_velocity = lib.cpBodySetVelocity
+_set_angular_velocity = lib.cpBodySetAngularVelocity
+_space_step = lib.cpSpaceStep
+_update_position = lib.cpBodyUpdatePosition
+
+
+def path_travel(displacement: complex, turn: float, radius: float) -> float:
+    """The farthest any point within ``radius`` [m] of the robot origin travels [m] along a
+    screw path that moves the origin by ``displacement`` [m] while turning by ``turn``
+    [rad], ``|turn| ≤ π``: the arc length, not the chord."""
+    a = 0.5 * abs(turn)
+    arc_over_chord = a / math.sin(a) if a else 1.0
+    return abs(displacement) * arc_over_chord + abs(turn) * radius
+
+
+def first_chord(displacement: complex, turn: float, n: int) -> tuple[complex, complex]:
+    """The first of ``n`` equal-angle chords of the screw path (``c_1`` above) and the
+    rotation ``z`` from one chord to the next."""
+    if turn == 0.0:
+        return displacement / n, 1.0 + 0.0j
+    a = 0.5 * turn
+    b = a / n
+    ratio = math.sin(b) / math.sin(a)
+    phase = b - a
+    chord = displacement * ratio * complex(math.cos(phase), math.sin(phase))
+    return chord, complex(math.cos(turn / n), math.sin(turn / n))
+
+
+class Drive:
+    """The control body and its two joints; ``run`` drives one control step.
+
+    State (set per step by ``run``): the speed and force caps of the joints. Nothing else
+    persists between steps: each run starts the robot from rest at its current pose.
+    """
+
+    def __init__(self, space: pymunk.Space, robot: pymunk.Body,
+                 movable: list[pymunk.Body]) -> None:
+        """``movable``: the space's other dynamic bodies (pushed obstacles)."""
+        self.space = space
+        self.robot = robot
+        self._movable = [body._body for body in movable]
+        self._dynamic_shapes = [shape._shape for body in (robot, *movable)
+                                for shape in body.shapes]
+        self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self.pivot = pymunk.PivotJoint(self.control, robot, (0.0, 0.0), (0.0, 0.0))
+        self.gear = pymunk.GearJoint(self.control, robot, 0.0, 1.0)
+        for joint in (self.pivot, self.gear):
+            joint.error_bias = 0.0  # correct the whole position error in one substep
+            joint.collide_bodies = False
+        space.add(self.control, self.pivot, self.gear)
+        self._space = space._space
+        self._robot = robot._body
+        self._control = self.control._body
+        self._pivot = self.pivot._constraint
+        self._gear = self.gear._constraint
+
+    def run(self, x: float, y: float, angle: float, displacement: complex, turn: float,
+            n: int, settle: int, h: float, travel: float, max_substep_motion: float,
+            radius: float) -> None:
+        """Drive the robot from rest at ``(x, y, angle)`` (pymunk's unwrapped angle) along
+        the screw path (``displacement`` [m], ``turn`` [rad]) in ``n`` substeps of ``h``
+        [s], then ``settle`` substeps holding the end pose. The robot is left at rest.
+
+        The robot runs one substep behind the control body: pymunk moves bodies at the
+        *start* of a substep with the velocity the previous one solved, so the first
+        substep only solves the robot's start-up velocity, with the contacts; the robot
+        then moves along chord k in substep k + 1 (off it by the chords' turn, ~|c| ω / n,
+        corrected in the next substep) and reaches the end in the first settle substep.
+        """
+        mass, moment = self.robot.mass, self.robot.moment
+        # Caps: the chord speed plus a substep's worth of correction, and the force to
+        # reach it within one substep (half again, to push what it touches); the gear
+        # turns as fast and always out-torques the pivot's lever on a contact, so a push
+        # into a wall's corner contact cannot spin the robot.
+        v_cap = (travel / n + max_substep_motion) / h
+        w_cap = (abs(turn) / n + max_substep_motion / radius) / h
+        force = 1.5 * mass * v_cap / h
+        torque = max(1.5 * moment * w_cap / h, 2.0 * force * radius)
+        lib.cpConstraintSetMaxBias(self._pivot, v_cap)
+        lib.cpConstraintSetMaxForce(self._pivot, force)
+        lib.cpConstraintSetMaxBias(self._gear, w_cap)
+        lib.cpConstraintSetMaxForce(self._gear, torque)
+        space, robot, control = self._space, self._robot, self._control
+        self._forget_contacts()
+        _set_velocity(robot, (0.0, 0.0))
+        _set_angular_velocity(robot, 0.0)
+        # The control body runs chord k − 1 in substep k (chord 0 = chord 1 turned back
+        # by z), from one chord behind the start: it is at path pose k − 1 after
+        # substep k, and ends at pose n − 1 when the path substeps end.
+        chord, z = first_chord(displacement, turn, n)
+        chord /= z
+        lib.cpBodySetPosition(control, (x - chord.real, y - chord.imag))
+        lib.cpBodySetAngle(control, angle - turn / n)
+        _set_angular_velocity(control, turn / (n * h))
+        u = chord / h
+        if z == 1.0:
+            _set_velocity(control, (u.real, u.imag))
+            for _ in range(n):
+                _space_step(space, h)
+        else:
+            for _ in range(n):
+                _set_velocity(control, (u.real, u.imag))
+                _space_step(space, h)
+                u *= z
+        # Settle: hold the exact end pose; the robot arrives in the first settle substep
+        # (or stays against what stops it), the next ones integrate the solver's push-out.
+        end = complex(x, y) + displacement
+        lib.cpBodySetPosition(control, (end.real, end.imag))
+        lib.cpBodySetAngle(control, angle + turn)
+        _set_velocity(control, (0.0, 0.0))
+        _set_angular_velocity(control, 0.0)
+        for _ in range(settle - 1):
+            _space_step(space, h)
+        # The last substep only integrates what the one before solved; solving it with
+        # the drive off leaves the joints no accumulated impulse, which pymunk would
+        # otherwise warm-start the next step with, scaled by the ratio of substep lengths
+        # (and not clamped against that step's caps).
+        lib.cpConstraintSetMaxForce(self._pivot, 0.0)
+        lib.cpConstraintSetMaxForce(self._gear, 0.0)
+        _space_step(space, h)
+        self._come_to_rest(h)
+
+    def _forget_contacts(self) -> None:
+        """Start the step's contacts afresh (taking each moving shape out of the space and
+        back drops its cached contacts).
+
+        pymunk warm-starts each contact with its impulse from the previous substep, scaled
+        by the ratio of the substeps' lengths. The drive's force is set per control step
+        (it depends on the command's speed and substep), so a contact pressed hard in a
+        fast step would be warm-started far too hard in the next one."""
+        space = self._space
+        for shape in self._dynamic_shapes:
+            lib.cpSpaceRemoveShape(space, shape)
+            lib.cpSpaceAddShape(space, shape)
+
+    def _come_to_rest(self, h: float) -> None:
+        """End in a defined state: the robot at rest, and nobody's overlap push-out left.
+
+        pymunk keeps a push-out velocity (``v_bias``, overlap / h) per body from the last
+        solve and applies it at the next substep's start; if that substep is longer (a
+        later step with fewer substeps), the push-out is scaled up by the ratio and can
+        throw a body through a wall. Applying it now with the ``h`` it was solved for (a
+        position update with zero velocity) moves each body exactly as intended and clears
+        it."""
+        robot = self._robot
+        _set_velocity(robot, (0.0, 0.0))
+        _set_angular_velocity(robot, 0.0)
+        _update_position(robot, h)
+        lib.cpSpaceReindexShapesForBody(self._space, robot)
+        for body in self._movable:  # these keep their velocity: they slide on
+            v, w = lib.cpBodyGetVelocity(body), lib.cpBodyGetAngularVelocity(body)
+            _set_velocity(body, (0.0, 0.0))
+            _set_angular_velocity(body, 0.0)
+            _update_position(body, h)
+            _set_velocity(body, v)
+            _set_angular_velocity(body, w)
+            lib.cpSpaceReindexShapesForBody(self._space, body)
