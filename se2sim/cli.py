@@ -15,8 +15,6 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from se2sim import __version__
-
 DEMO_SCENARIOS = ("body_vs_world", "camera", "walls")
 
 
@@ -112,11 +110,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     if args.check:
         report = replay.check(rec, progress=rec.steps >= 2000)
         print(report)
-        status = 0 if report.ok else 1
-        recorded = rec.properties.get("se2sim_version", "?")
-        if not report.ok and recorded != __version__:
-            print(f"  (recorded with se2sim {recorded}, re-simulated with {__version__}: "
-                  "the physics may have changed between the two)")
+        status = 1 if report.failed else 0
     try:
         if args.export:
             print(f"exported {replay.export(rec, args.export)}")
@@ -176,7 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=cmd_run)
     rp = sub.add_parser("replay", help="summarise, check, export or plot a recording")
     rp.add_argument("file")
-    rp.add_argument("--check", action="store_true", help="re-simulate and compare bit for bit")
+    rp.add_argument("--check", action="store_true",
+                    help="re-simulate and compare bit for bit (exit 1 on a divergence that a "
+                         "changed contact model does not explain)")
     rp.add_argument("--export", metavar="OUT", help="write poses and commands to .csv or .npz")
     rp.add_argument("--plot", metavar="PNG", help="draw the trajectory with its frames")
     rp.add_argument("--view", action="store_true", help="open the rerun viewer")

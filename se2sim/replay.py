@@ -11,6 +11,7 @@ complete message; ``Recording.truncated`` says so.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import shutil
@@ -56,6 +57,11 @@ class Recording:
         return sum(len(e) for e in self.episodes)
 
     @property
+    def contact_model(self) -> int:
+        """The contact model of the world that made it (``schema.CONTACT_MODEL``)."""
+        return schema.contact_model(self.properties)
+
+    @property
     def trajectory(self) -> Trajectory:
         """The trajectory of a single-episode recording."""
         if len(self.episodes) != 1:
@@ -68,26 +74,71 @@ class CheckReport:
     """Outcome of ``check``: ``steps`` compared; ``first_divergence`` = ``(episode, step)``
     of the first differing pose (``None`` when all match bit for bit) and ``error`` there
     [m or rad, max over x, y, θ]; ``reason``: why it could not be re-run, when the
-    recorded config refuses the recorded start pose or command (``error`` is then inf)."""
+    recorded config refuses the recorded start pose or command (``error`` is then inf);
+    ``contact``: whether the recording or the re-simulation touched something in that step;
+    ``recorded_version`` and ``recorded_contact_model``: the se2sim release and the contact
+    model (``schema.CONTACT_MODEL``) the recording was made with."""
 
     path: Path
     steps: int
     first_divergence: tuple[int, int] | None
     error: float = 0.0
     reason: str = ""
+    contact: bool = False
+    recorded_version: str = __version__
+    recorded_contact_model: int = schema.CONTACT_MODEL
 
     @property
     def ok(self) -> bool:
         """Whether every step matched bit for bit."""
         return self.first_divergence is None
 
+    @property
+    def contact_model_differs(self) -> bool:
+        """Whether the recording's world resolved contacts differently from this one."""
+        return self.recorded_contact_model != schema.CONTACT_MODEL
+
+    @property
+    def expected(self) -> bool:
+        """Whether the divergence is the one a changed contact model explains: at a step
+        with contact, in a recording made with another contact model."""
+        return (not self.ok and not self.reason and self.contact
+                and self.contact_model_differs)
+
+    @property
+    def failed(self) -> bool:
+        """Whether the re-simulation differs where it should not (a divergence that the
+        contact model does not explain)."""
+        return not self.ok and not self.expected
+
     def __str__(self) -> str:
         if self.ok:
-            return f"{self.path}: all {self.steps} steps match bit for bit"
-        episode, step = self.first_divergence  # type: ignore[misc]
-        what = self.reason or f"|Δpose| = {self.error:.3g}"
-        return (f"{self.path}: diverges at episode {episode}, step {step} ({what}) "
-                f"after {self.steps} matching steps")
+            head = f"{self.path}: all {self.steps} steps match bit for bit"
+        else:
+            episode, step = self.first_divergence  # type: ignore[misc]
+            what = self.reason or (f"|Δpose| = {self.error:.3g}, "
+                                   + ("a step with contact" if self.contact
+                                      else "a step without contact"))
+            head = (f"{self.path}: diverges at episode {episode}, step {step} ({what}) "
+                    f"after {self.steps} matching steps")
+        note = self._note()
+        return f"{head}\n  {note}" if note else head
+
+    def _note(self) -> str:
+        """A sentence on the recording's release, where it explains or excuses nothing."""
+        recorded, now = self.recorded_version, __version__
+        if self.contact_model_differs:
+            note = (f"recorded with se2sim {recorded}, whose world resolves contacts "
+                    f"differently from {now}: steps with contact are expected to differ")
+            if self.ok or self.reason:
+                return note
+            if self.expected:
+                return note + "; this one did, and the steps after it were not compared"
+            return note + ", but this step had none: the difference is real"
+        if not self.ok and recorded != now:
+            return (f"recorded with se2sim {recorded}, re-simulated with {now} (the same "
+                    "contact model): the physics may have changed between the two")
+        return ""
 
 
 # -- reading --------------------------------------------------------------------------------
@@ -167,6 +218,7 @@ def load(path: str | Path) -> Recording:
     columns = {name: np.concatenate([_first(b.column(name)) for b in batches])[order]
                for name in schema.STEP_COLUMNS if all(name in b.schema.names for b in batches)}
     try:
+        schema.contact_model(props)
         episodes, contacts = schema.decode_steps(columns)
     except schema.SchemaError as err:
         raise RecordingError(f"{path}: {err}") from None
@@ -191,7 +243,10 @@ def check(source: str | Path | Recording, *, progress: bool = False) -> CheckRep
 def _check(rec: Recording, bar: Any) -> CheckReport:
     matched = 0
     world: World | None = None
-    for e, traj in enumerate(rec.episodes):
+    report = functools.partial(CheckReport, rec.path,
+                               recorded_version=rec.properties.get("se2sim_version", "?"),
+                               recorded_contact_model=rec.contact_model)
+    for e, (traj, contacts) in enumerate(zip(rec.episodes, rec.contacts, strict=True)):
         start = traj.poses[0]
         try:
             if world is None:
@@ -199,19 +254,21 @@ def _check(rec: Recording, bar: Any) -> CheckReport:
             else:
                 world.reset(start)
         except ValueError as err:  # e.g. the start pose overlaps something in this config
-            return CheckReport(rec.path, matched, (e, 0), math.inf, f"refused: {err}")
+            return report(matched, (e, 0), math.inf, f"refused: {err}")
         for k, cmd in enumerate(traj.commands, start=1):
             try:
-                pose = world.step(cmd.delta, cmd.frame, cmd.target).pose
+                result = world.step(cmd.delta, cmd.frame, cmd.target)
             except ValueError as err:  # e.g. the command exceeds this config's limits
-                return CheckReport(rec.path, matched, (e, k), math.inf, f"refused: {err}")
+                return report(matched, (e, k), math.inf, f"refused: {err}",
+                              bool(contacts[k - 1]))
             want = traj.poses[k]
-            if not np.array_equal(pose.params, want.params):
-                error = float(np.max(np.abs(pose.rminus(want))))
-                return CheckReport(rec.path, matched, (e, k), error)
+            if not np.array_equal(result.pose.params, want.params):
+                error = float(np.max(np.abs(result.pose.rminus(want))))
+                contact = bool(contacts[k - 1]) or result.contact
+                return report(matched, (e, k), error, "", contact)
             matched += 1
             bar.update()
-    return CheckReport(rec.path, matched, None)
+    return report(matched, None)
 
 
 # -- summaries and export -------------------------------------------------------------------

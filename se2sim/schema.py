@@ -5,8 +5,8 @@ What a replay reads back is two things, and only these (the drawing under ``/wor
 scalars under ``/plots`` are for the viewer)::
 
     /__properties/se2sim   recording properties (strings): scenario, config_toml (the
-                           WorldConfig as TOML), se2sim_version, command_line, and whatever a
-                           Recorder was given besides
+                           WorldConfig as TOML), se2sim_version, command_line, contact_model
+                           (since 0.3.0), and whatever a Recorder was given besides
     /exact/step            one row per episode start and per step, on the timelines ``step``
                            (a sequence counting rows over the whole recording) and
                            ``sim_time`` (a duration: simulated seconds summed over episodes)
@@ -18,6 +18,11 @@ pose ``T_world_robot`` after the row; ``time``: seconds since the episode's star
 touched anything, else 0.0). An episode's start row has NaN deltas, empty frame and target
 and no contact. Poses and deltas are stored as their exact float64 parameters, so a recording
 reads back bit for bit.
+
+``CONTACT_MODEL`` numbers the way the world resolves contacts; it changes when a release
+makes a step with contact end elsewhere (free-space steps are exact group results and never
+change). A recording stores the model it was made with; one without the property is model
+``UNMARKED_CONTACT_MODEL`` (se2sim 0.2.x, before the property existed).
 """
 
 from __future__ import annotations
@@ -44,6 +49,9 @@ STEP_COLUMNS: dict[str, type] = {
 POSE_COLUMNS = ("cos", "sin", "x", "y")
 DELTA_COLUMNS = ("d_cos", "d_sin", "d_x", "d_y")
 
+CONTACT_MODEL = 3  # se2sim 0.3: the contact resolution rewritten; 2 was se2sim 0.2.x
+UNMARKED_CONTACT_MODEL = 2  # the model of a recording without a contact_model property
+
 
 class SchemaError(ValueError):
     """Columns or properties that do not follow this format; the message is one line."""
@@ -57,8 +65,20 @@ def recording_properties(scenario: str, config_toml: str, command_line: str,
         "config_toml": config_toml,
         "se2sim_version": __version__,
         "command_line": command_line,
+        "contact_model": str(CONTACT_MODEL),
         **(extra or {}),
     }
+
+
+def contact_model(properties: Mapping[str, str]) -> int:
+    """The contact model a recording was made with (see ``CONTACT_MODEL``)."""
+    value = properties.get("contact_model")
+    if value is None:
+        return UNMARKED_CONTACT_MODEL
+    try:
+        return int(value)
+    except ValueError:
+        raise SchemaError(f"property contact_model must be an integer, got {value!r}") from None
 
 
 def encode_steps(pose: np.ndarray, time: np.ndarray, episode: np.ndarray, delta: np.ndarray,

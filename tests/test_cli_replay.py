@@ -8,6 +8,7 @@ network; every file lives under ``tmp_path``.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 import os
 import struct
@@ -19,7 +20,7 @@ import numpy as np
 import pytest
 import rerun as rr
 
-from se2sim import SE2, replay
+from se2sim import SE2, __version__, replay
 from se2sim.cli import main
 from se2sim.record import Recorder
 from se2sim.world import Obstacle, World, WorldConfig
@@ -140,6 +141,40 @@ def test_check_of_a_command_the_changed_world_refuses_is_a_divergence(capsys, go
     code, out, err = run(capsys, str(changed), "--check")
     assert code == 1 and "Traceback" not in err
     assert "diverges at episode 0, step 1 (refused: delta translation" in out
+
+
+OLD_CONTACTS = Path(__file__).parent / "data" / "se2sim-0.2.0-contacts.rrd"  # see test_replay
+CONTACT_NOTE = ("recorded with se2sim 0.2.0, whose world resolves contacts differently from "
+                f"{__version__}: steps with contact are expected to differ")
+
+
+def test_check_of_a_0_2_0_recording_says_its_contacts_resolve_differently(capsys):
+    code, out, err = run(capsys, str(OLD_CONTACTS), "--check")
+    assert code == 0, out + err
+    # the sentence, whether this world reproduced the contacts or diverged at one
+    assert any(line.startswith(f"  {CONTACT_NOTE}") for line in out.splitlines())
+
+
+def test_check_of_a_0_2_0_recording_exits_0_on_a_contact_step_divergence(capsys, tmp_path):
+    def heavier_box(config: WorldConfig) -> WorldConfig:
+        obstacles = [dataclasses.replace(o, mass=3.0 * o.mass) if o.movable else o
+                     for o in config.obstacles]
+        return config.replace(obstacles=tuple(obstacles))
+
+    heavy = rewrite_config(OLD_CONTACTS, tmp_path / "heavy.rrd", heavier_box)
+    code, out, err = run(capsys, str(heavy), "--check")
+    assert code == 0, out + err
+    assert "diverges at episode 0, step " in out and "a step with contact" in out
+    assert f"{CONTACT_NOTE}; this one did, and the steps after it were not compared" in out
+
+
+def test_check_of_a_0_2_0_recording_exits_1_on_a_free_step_divergence(capsys, tmp_path):
+    moved = rewrite_config(OLD_CONTACTS, tmp_path / "camera.rrd", lambda config: config.replace(
+        camera=dataclasses.replace(config.camera, x=config.camera.x + 0.02)))
+    code, out, err = run(capsys, str(moved), "--check")
+    assert code == 1, out + err
+    assert "diverges at episode 0, step 1 (" in out and "a step without contact" in out
+    assert f"{CONTACT_NOTE}, but this step had none: the difference is real" in out
 
 
 # -- export ---------------------------------------------------------------------------------

@@ -1,5 +1,12 @@
 """se2sim.replay: loading, checking (first divergent step), episodes, broken files.
 
+Contact models: a recording made by a world that resolves contacts differently (another
+``schema.CONTACT_MODEL``; 0.2.0 recordings carry none and are model 2) is expected to
+diverge at a step with contact, and ``check`` says so; a divergence at a step without contact
+stays a failure. Divergences are made on purpose by rewriting the stored config: a heavier
+movable box changes only steps that push it, another camera mount changes free
+camera-target steps.
+
 Recordings written by an older se2sim (``tests/data/se2sim-0.2.0-*.rrd``, made by
 ``tests/data/make_fixtures_v020.py`` under the 0.2.0 code) must keep loading: they are compared
 with what the 0.2.0 ``World`` itself returned, stored beside them in ``.npz`` files.
@@ -13,6 +20,7 @@ exact command paths (``motion.path_poses``) and a box-vs-circle distance.
 
 from __future__ import annotations
 
+import dataclasses
 import struct
 import warnings
 from pathlib import Path
@@ -21,7 +29,7 @@ import numpy as np
 import pytest
 import rerun as rr
 
-from se2sim import SE2, replay
+from se2sim import SE2, __version__, replay, schema
 from se2sim.motion import path_poses
 from se2sim.record import Recorder
 from se2sim.world import Obstacle, World, WorldConfig
@@ -402,3 +410,96 @@ def test_the_0_2_0_fixtures_cover_what_they_claim():
     assert box[:, 2].max() - box[0, 2] > 0.4
     assert not contacts["contact"][:3].any()  # episode 0 starts with free camera steps
     assert (contacts["target"][1:3] == "camera").all()
+
+
+# -- contact models -------------------------------------------------------------------------
+CONTACT_NOTE = ("recorded with se2sim 0.2.0, whose world resolves contacts differently from "
+                f"{__version__}: steps with contact are expected to differ")
+
+
+def heavier_box(config: WorldConfig) -> WorldConfig:
+    """The config with its first movable obstacle (the box) three times as heavy."""
+    i = next(i for i, o in enumerate(config.obstacles) if o.movable)
+    box = config.obstacles[i]
+    obstacles = list(config.obstacles)
+    obstacles[i] = dataclasses.replace(box, mass=3.0 * box.mass)
+    return config.replace(obstacles=tuple(obstacles))
+
+
+def test_a_new_recording_stores_the_contact_model(free_run):
+    rec = replay.load(free_run[0])
+    assert rec.properties["contact_model"] == str(schema.CONTACT_MODEL)
+    assert rec.contact_model == schema.CONTACT_MODEL
+    report = replay.check(rec)
+    assert not report.contact_model_differs and "contacts differently" not in str(report)
+
+
+def test_a_0_2_0_recording_has_the_unmarked_contact_model():
+    rec = replay.load(old_fixture("contacts")[0])
+    assert "contact_model" not in rec.properties
+    assert rec.contact_model == schema.UNMARKED_CONTACT_MODEL == 2 != schema.CONTACT_MODEL
+
+
+def test_check_of_a_0_2_0_free_recording_matches_and_notes_the_contact_model():
+    """Free space is exact group math: no release changes it."""
+    report = replay.check(old_fixture("free")[0])
+    assert report.ok and report.steps == 18
+    assert str(report).splitlines() == [
+        f"{report.path}: all 18 steps match bit for bit", f"  {CONTACT_NOTE}"]
+
+
+def test_check_of_the_0_2_0_contact_recording_says_contacts_may_differ():
+    """Whether this world reproduces 0.2.0's contacts or not, check says what to expect; a
+    divergence, if any, is at a step with contact and is expected, not a failure."""
+    path, truth = old_fixture("contacts")
+    report = replay.check(path)
+    assert report.contact_model_differs and not report.failed
+    assert CONTACT_NOTE in str(report)
+    if not report.ok:
+        episode, step = report.first_divergence
+        row = np.flatnonzero(truth["episode"] == episode)[step]
+        assert report.expected and report.contact
+        assert report.steps >= 5  # the first steps are free: they match
+        assert truth["contact"][row] or "a step with contact" in str(report)
+
+
+def test_a_0_2_0_divergence_at_a_contact_step_is_expected(tmp_path):
+    path, truth = old_fixture("contacts")
+    heavy = tmp_path / "heavy.rrd"
+    rewrite_config(path, heavy, heavier_box(WorldConfig.from_toml(str(truth["config_toml"]))))
+    report = replay.check(heavy)
+    assert not report.ok and report.reason == ""
+    episode, step = report.first_divergence
+    assert episode == 0 and step > 2  # after the two free camera steps
+    assert truth["contact"][step]  # row `step` of episode 0 (its start row is row 0)
+    assert report.contact and report.expected and not report.failed
+    assert str(report).splitlines()[1] == (
+        f"  {CONTACT_NOTE}; this one did, and the steps after it were not compared")
+    assert "a step with contact" in str(report)
+
+
+def test_a_0_2_0_divergence_at_a_free_step_is_not_excused(tmp_path):
+    path, truth = old_fixture("contacts")
+    config = WorldConfig.from_toml(str(truth["config_toml"]))
+    moved = tmp_path / "camera.rrd"
+    rewrite_config(path, moved, config.replace(
+        camera=dataclasses.replace(config.camera, x=config.camera.x + 0.02)))
+    report = replay.check(moved)
+    assert report.first_divergence == (0, 1)  # a camera-target step in free space
+    assert not truth["contact"][1] and not report.contact
+    assert report.contact_model_differs and not report.expected and report.failed
+    assert "a step without contact" in str(report)
+    assert str(report).splitlines()[1] == (
+        f"  {CONTACT_NOTE}, but this step had none: the difference is real")
+
+
+def test_a_divergence_at_a_contact_step_of_this_contact_model_is_a_failure(tmp_path):
+    cmds = commands(80, seed=12, free=False)
+    start = SE2.from_xytheta(0.7, -1.2, 0.0)  # west of the movable box, facing it
+    _, contacts = record(tmp_path / "now.rrd", cmds, start=start)
+    assert any(contacts[:12])
+    rewrite_config(tmp_path / "now.rrd", tmp_path / "heavy.rrd", heavier_box(WorldConfig()))
+    report = replay.check(tmp_path / "heavy.rrd")
+    assert not report.ok and report.contact
+    assert not report.contact_model_differs and not report.expected and report.failed
+    assert "contacts differently" not in str(report)
