@@ -1,11 +1,15 @@
 """se2sim.record: what a Recorder writes reads back bit for bit, and survives crashes.
 
+Also the format's one owner, ``se2sim.schema``: rows encode to columns and decode back
+without rerun, and the writer and the reader import nothing from each other.
+
 Every recording lives under pytest's ``tmp_path``. The SIGKILL test runs a child Python
 (``sys.executable``) that records with ``flush_every=10`` and is killed by the test.
 """
 
 from __future__ import annotations
 
+import ast
 import select
 import signal
 import subprocess
@@ -17,9 +21,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from se2sim import SE2, replay
+import se2sim
+from se2sim import SE2, replay, schema
 from se2sim.record import Recorder
-from se2sim.world import World, WorldConfig
+from se2sim.world import EpisodeStart, World, WorldConfig
 
 FRAMES = ("body", "world", "aligned")
 TARGETS = ("robot", "camera")
@@ -174,6 +179,119 @@ def test_steps_after_close_warn_once_and_are_not_recorded(tmp_path):
 def test_flush_every_must_be_positive(tmp_path):
     with pytest.raises(ValueError, match="flush_every"):
         Recorder(path=tmp_path / "x.rrd", flush_every=0)
+
+
+def test_a_recorder_fed_plain_data_writes_the_same_recording(tmp_path):
+    """The recorder needs no World: an EpisodeStart and the StepResults are enough."""
+    cmds = mixed_commands(40, seed=9)
+    config = WorldConfig()
+    world = World(config, start=SE2.from_xytheta(0.1, 0.2, 0.3))  # no recorder
+    truth = Truth(world)
+    with Recorder(path=tmp_path / "data.rrd", flush_every=16) as rec:
+        rec.on_reset(EpisodeStart(config, world.pose, world.obstacle_poses()))
+        for d, f, t in cmds:
+            result = world.step(d, f, t)
+            truth.add(result)
+            rec.on_step(result)
+    loaded = replay.load(tmp_path / "data.rrd")
+    assert_same(loaded.trajectory, truth, cmds, loaded.contacts[0])
+
+
+def test_the_recording_properties(tmp_path):
+    with Recorder("props", path=tmp_path / "p.rrd", properties={"seed": "7"}) as rec:
+        World(WorldConfig(), recorder=rec).step(SE2.trans_x(0.05))
+    props = replay.load(tmp_path / "p.rrd").properties
+    assert {k: props[k] for k in ("scenario", "se2sim_version", "contact_model", "seed")} == {
+        "scenario": "props", "se2sim_version": se2sim.__version__,
+        "contact_model": str(schema.CONTACT_MODEL), "seed": "7"}
+
+
+# -- the format: se2sim.schema ---------------------------------------------------------------
+def imported_modules(path: Path) -> set[str]:
+    """Every module a source file imports (``from a.b import c`` gives ``a.b`` and
+    ``a.b.c``), at any depth: inside functions and ``TYPE_CHECKING`` blocks too."""
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+            names.update(f"{node.module}.{a.name}" for a in node.names)
+    return names
+
+
+def test_writer_and_reader_import_nothing_from_each_other_and_schema_no_rerun():
+    package = Path(se2sim.__file__).parent
+    writer = sorted((package / "record").glob("*.py"))
+    assert {p.name for p in writer} >= {"__init__.py", "recorder.py", "rows.py", "scene.py"}
+    for path in writer:
+        assert not any(m.startswith("se2sim.replay") for m in imported_modules(path)), path
+    reader = imported_modules(package / "replay.py")
+    assert not any(m.startswith("se2sim.record") for m in reader)
+    assert "se2sim.schema" in reader
+    assert any(m == "se2sim.schema" for p in writer for m in imported_modules(p))
+    fmt = imported_modules(package / "schema.py")
+    assert not any(m.split(".")[0] in ("rerun", "pyarrow") for m in fmt), fmt
+
+
+def step_rows(n_steps: tuple[int, ...], seed: int = 0) -> dict[str, np.ndarray]:
+    """Rows of episodes with ``n_steps`` steps each (a start row first), as the writer
+    buffers them: pose and delta parameters, time, episode, frame, target, contact."""
+    rng = np.random.default_rng(seed)
+    episode = np.concatenate([np.full(n + 1, e) for e, n in enumerate(n_steps)])
+    is_start = np.concatenate([[True] + [False] * n for n in n_steps])
+    count = len(episode)
+    pose = SE2.from_xytheta(*rng.uniform(-2, 2, (3, count))).params
+    delta = SE2.from_xytheta(*rng.uniform(-0.1, 0.1, (3, count))).params
+    delta[is_start] = np.nan
+    frame = np.array([FRAMES[k % 3] for k in range(count)])
+    target = np.array([TARGETS[k % 2] for k in range(count)])
+    frame[is_start] = target[is_start] = ""
+    contact = (rng.uniform(size=count) < 0.3) & ~is_start
+    time_ = np.concatenate([0.1 * np.arange(n + 1) for n in n_steps])
+    return {"pose": pose, "time": time_, "episode": episode, "delta": delta, "frame": frame,
+            "target": target, "contact": contact}
+
+
+def test_schema_columns_decode_back_to_the_rows_bit_for_bit():
+    rows = step_rows((5, 0, 12))
+    columns = schema.encode_steps(**rows)
+    assert list(columns) == list(schema.STEP_COLUMNS)
+    assert all(columns[k].dtype.type is t for k, t in schema.STEP_COLUMNS.items())
+    episodes, contacts = schema.decode_steps(columns)
+    assert [len(e) for e in episodes] == [5, 0, 12]
+    for e, (traj, contact) in enumerate(zip(episodes, contacts, strict=True)):
+        rows_e = np.flatnonzero(rows["episode"] == e)
+        assert np.array_equal(traj.poses.params, rows["pose"][rows_e])
+        assert np.array_equal(traj.times, rows["time"][rows_e])
+        if len(traj):
+            assert np.array_equal(traj.deltas.params, rows["delta"][rows_e[1:]])
+        assert [c.frame.value for c in traj.commands] == rows["frame"][rows_e[1:]].tolist()
+        assert [c.target.value for c in traj.commands] == rows["target"][rows_e[1:]].tolist()
+        assert np.array_equal(contact, rows["contact"][rows_e[1:]])
+
+
+@pytest.mark.parametrize("broken, words", [
+    (lambda c: c.pop("d_x"), "lacks the column(s) d_x"),
+    (lambda c: c.__setitem__("frame", np.where(c["frame"] == "world", "globe", c["frame"])),
+     "frame must be one of 'body', 'world', 'aligned', got 'globe'"),
+    (lambda c: c.__setitem__("episode", np.zeros_like(c["episode"])),
+     "episode 0: expected a start row followed by command rows"),
+    (lambda c: c.__setitem__("cos", 2.0 * c["cos"]), "not a unit complex"),
+])
+def test_schema_refuses_columns_that_are_not_episodes_in_one_line(broken, words):
+    columns = schema.encode_steps(**step_rows((4, 6)))
+    broken(columns)
+    with pytest.raises(schema.SchemaError) as info:
+        schema.decode_steps(columns)
+    assert words in str(info.value) and "\n" not in str(info.value)
+
+
+def test_the_contact_model_of_properties():
+    assert schema.contact_model({}) == schema.UNMARKED_CONTACT_MODEL
+    assert schema.contact_model({"contact_model": "3"}) == 3
+    with pytest.raises(schema.SchemaError, match="contact_model must be an integer"):
+        schema.contact_model({"contact_model": "three"})
 
 
 # -- 3. crash safety ------------------------------------------------------------------------
