@@ -3,7 +3,10 @@
 ``load(path)`` returns a ``Recording``: the float64 poses, times and commands of every
 episode, bit for bit as they were simulated, with the world config and the recording
 properties. ``check(path)`` rebuilds the world from the recorded config, re-runs the recorded
-commands and reports the first step whose pose differs.
+commands and reports the first step whose pose differs. A recording made by a world that
+resolves contacts differently (``se2sim.schema.CONTACT_MODEL``) is expected to differ at a
+step with contact; the report says so, and only a divergence at a step without contact is
+then a failure (``CheckReport.failed``).
 
 A file cut short by a crash (no footer, last message incomplete) is read up to its last
 complete message; ``Recording.truncated`` says so.
