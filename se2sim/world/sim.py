@@ -43,7 +43,7 @@ from se2sim.lie import SE2
 from se2sim.motion import Command, Frame, Target, target_pose
 from se2sim.world.config import WorldConfig
 from se2sim.world.drive import path_travel
-from se2sim.world.scene import ROBOT_TYPE, Scene
+from se2sim.world.scene import Scene
 
 SETTLE_SUBSTEPS = 2  # substeps holding the final pose that end every control step
 UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected back
@@ -186,7 +186,6 @@ class World:
         self._pose = T
         self._angle = T.theta  # pymunk's unwrapped robot angle
         self._obstacle_poses = scene.obstacle_poses()
-        self._contact.new_episode()
         self._broken = None
         self.step_count = 0
         self.time = 0.0
@@ -248,7 +247,7 @@ class World:
                 and scene.nothing_within(start,
                                          travel + self._radius + cfg.max_substep_motion)):
             substeps = 0  # proven contact-free: the physics would end on `commanded` too
-            contact.skipped()
+            contact.clear()
         else:
             substeps = self._simulate(displacement, turn, travel, obstacles_at_rest)
         if contact.touched:
@@ -297,7 +296,7 @@ class World:
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
         x, y = self._pose.x, self._pose.y
         contact = self._contact
-        contact.start_step()
+        contact.clear()
         try:
             scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
                             travel, cfg.max_substep_motion, self._radius)
@@ -318,31 +317,23 @@ class World:
 
 class _ContactLog:
     """The robot's contacts over one control step, read without Python in the substeps: a
-    pymunk ``begin`` callback marks each new contact; the contacts still held when the
-    step ends are read once, for the strongest normal and the impulse. A contact held over
-    from the previous step counts as touching (the robot starts at rest, against it).
+    pymunk ``begin`` callback marks each contact as it begins (the drive starts every step's
+    contacts afresh, so one held over from the last step begins again); the contacts still
+    held when the step ends are read once, for the strongest normal and the impulse.
 
-    An exception inside a callback (which cffi would print and swallow) is kept in
-    ``error`` for the world to raise after the substep."""
+    Both run from a handler registered for the robot's collision type, and pymunk hands
+    such a handler (and ``each_arbiter`` of the robot) arbiters with the robot first: the
+    normal points from the robot into what it touches. An exception inside a callback
+    (which cffi would print and swallow) is kept in ``error`` for the world to raise."""
 
     def __init__(self) -> None:
         self.error: BaseException | None = None
-        self.new_episode()
+        self.clear()
 
-    def new_episode(self) -> None:
-        self.held = False  # contacts held at the end of the last step
-        self.skipped()
-
-    def skipped(self) -> None:
-        """A step whose physics was skipped: nothing touched, nothing held."""
+    def clear(self) -> None:
         self.touched = False
         self.impulse = 0.0
         self.normal = (0.0, 0.0)
-
-    def start_step(self) -> None:
-        self.touched = self.held
-        self.impulse = 0.0
-        self.normal = self.normal if self.held else (0.0, 0.0)
 
     def normal_array(self) -> np.ndarray:
         if self.normal == (0.0, 0.0):
@@ -352,40 +343,30 @@ class _ContactLog:
     def on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
         try:
             self.touched = True
-            self.normal = _normal_from_robot(arbiter)
+            n = arbiter.normal
+            self.normal = (n.x, n.y)
         except BaseException as err:  # cffi would swallow it
             self.error = self.error or err
 
     def finish_step(self, robot: pymunk.Body) -> None:
-        """Read the contacts held at the end of the step (only after one began or was
-        held: otherwise there are none)."""
+        """Read the contacts held at the end of the step (there are none unless one began)."""
         if not self.touched:
-            self.held = False
             return
-        strongest = [-1.0]
-        held = [False]
+        strongest = -1.0
 
         def visit(arbiter: pymunk.Arbiter) -> None:
+            nonlocal strongest
             try:
-                held[0] = True
                 j = arbiter.total_impulse.length
                 self.impulse += j
-                if j > strongest[0]:
-                    strongest[0] = j
-                    self.normal = _normal_from_robot(arbiter)
+                if j > strongest:
+                    strongest = j
+                    n = arbiter.normal
+                    self.normal = (n.x, n.y)
             except BaseException as err:  # cffi would swallow it
                 self.error = self.error or err
 
         robot.each_arbiter(visit)
-        self.held = held[0]
-
-
-def _normal_from_robot(arbiter: pymunk.Arbiter) -> tuple[float, float]:
-    """The contact normal, pointing from the robot into what it touches."""
-    first = arbiter.shapes[0]  # (each access builds new wrappers: read once)
-    n = arbiter.normal
-    sign = 1.0 if first.collision_type == ROBOT_TYPE else -1.0
-    return (sign * n.x, sign * n.y)
 
 
 _NO_NORMAL = np.zeros(2)

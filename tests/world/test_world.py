@@ -25,7 +25,7 @@ import pytest
 from se2sim import SE2
 from se2sim.motion import path_poses, rollout, target_pose
 from se2sim.world import EpisodeStart, Obstacle, World, WorldConfig
-from se2sim.world.sim import ROBOT_TYPE
+from se2sim.world.scene import ROBOT_TYPE
 
 PI = math.pi
 # The physics runs every step in these (the skip of provably free steps is tested apart).
