@@ -85,7 +85,7 @@ class Drive:
         self._gear = self.gear._constraint
 
     def run(self, x: float, y: float, angle: float, displacement: complex, turn: float,
-            n: int, settle: int, h: float, travel: float, max_substep_motion: float,
+            n: int, settle: int, h: float, travel: float, slop: float,
             radius: float) -> None:
         """Drive the robot from rest at ``(x, y, angle)`` (pymunk's unwrapped angle) along
         the screw path (``displacement`` [m], ``turn`` [rad]) in ``n`` substeps of ``h``
@@ -98,12 +98,14 @@ class Drive:
         corrected in the next substep) and reaches the end in the first settle substep.
         """
         mass, moment = self.robot.mass, self.robot.moment
-        # Caps: the chord speed plus a substep's worth of correction, and the force to
-        # reach it within one substep (half again, to push what it touches); the gear
-        # turns as fast and always out-torques the pivot's lever on a contact, so a push
-        # into a wall's corner contact cannot spin the robot.
-        v_cap = (travel / n + max_substep_motion) / h
-        w_cap = (abs(turn) / n + max_substep_motion / radius) / h
+        # Caps. Speed: the chord's, plus taking back 2 × ``slop`` [m] of lag per substep:
+        # a contact is only found once shapes overlap, so whatever the robot gains on its
+        # path beyond the chord goes into a wall undetected; at rest (settling) that is at
+        # most 2 × slop. Force: enough for that speed change within one substep, half again
+        # to push what it touches. The gear turns as fast and always out-torques the
+        # pivot's lever on a contact, so a push into a corner contact cannot spin it.
+        v_cap = (travel / n + 2.0 * slop) / h
+        w_cap = (abs(turn) / n + 2.0 * slop / radius) / h
         force = 1.5 * mass * v_cap / h
         torque = max(1.5 * moment * w_cap / h, 2.0 * force * radius)
         lib.cpConstraintSetMaxBias(self._pivot, v_cap)

@@ -299,7 +299,7 @@ class World:
         contact.clear()
         try:
             scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
-                            travel, cfg.max_substep_motion, self._radius)
+                            travel, cfg.collision_slop, self._radius)
             if contact.error is not None:
                 raise contact.error
             contact.finish_step(scene.robot)

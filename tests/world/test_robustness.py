@@ -1,0 +1,267 @@
+"""The world under what users (and RL agents) really send: random legal commands by the
+thousand, commands whose path is too long, rotations a hair off unit, failing callbacks and
+Ctrl-C.
+
+Oracles: the arena's geometry (the robot origin stays inside the walls' inner faces; the
+robot overlaps nothing fixed by more than 2 × ``collision_slop``, measured by pymunk's own
+shape query against every fixed shape); closed-form arc lengths for the travel bound; the
+loader's own validation for recordings.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+from typing import Any
+
+import numpy as np
+import pytest
+
+from se2sim import SE2
+from se2sim import replay as replay_mod
+from se2sim.record import Recorder
+from se2sim.world import World, WorldConfig
+from se2sim.world.drive import first_chord, path_travel
+
+FRAMES = ("body", "world", "aligned")
+TARGETS = ("robot", "camera")
+N_FUZZ = 10_000
+
+
+def fixed_overlap(world: World) -> float:
+    """The deepest overlap [m] of the robot with a wall or fixed obstacle now (0 if none)."""
+    space = world.space
+    robot_shape = world._scene.robot_shape
+    deepest = 0.0
+    for info in space.shape_query(robot_shape):
+        if info.shape.body.body_type != info.shape.body.STATIC:
+            continue
+        for points in (robot_shape.shapes_collide(info.shape),
+                       info.shape.shapes_collide(robot_shape)):
+            deepest = max(deepest, *(-p.distance for p in points.points))
+    return deepest
+
+
+def limit_command(rng: np.random.Generator, cfg: WorldConfig) -> SE2:
+    """A legal delta, a third of them exactly at a limit (translation, rotation or both)."""
+    kind = rng.integers(4)
+    r = cfg.max_delta_translation * (1.0 if kind in (1, 3) else math.sqrt(rng.uniform()))
+    a = rng.uniform(-math.pi, math.pi)
+    turn = cfg.max_delta_rotation * (rng.choice([-1.0, 1.0]) if kind in (2, 3)
+                                     else rng.uniform(-1.0, 1.0))
+    return SE2.from_xytheta(r * math.cos(a), r * math.sin(a), turn)
+
+
+def test_random_legal_commands_never_escape_nor_sink_into_walls() -> None:
+    """Acceptance 1: 10⁴ seeded random legal commands, every frame and target, many at the
+    limits, in the default arena with its movable obstacles."""
+    cfg = WorldConfig()
+    world = World(cfg)
+    rng = np.random.default_rng(2026)
+    half_w, half_h = 0.5 * cfg.arena[0], 0.5 * cfg.arena[1]
+    worst, contacts, refused = 0.0, 0, 0
+    for k in range(N_FUZZ):
+        delta = limit_command(rng, cfg)
+        frame, target = FRAMES[rng.integers(3)], TARGETS[rng.integers(2)]
+        try:
+            res = world.step(delta, frame, target)
+        except ValueError as err:  # only the path-travel bound may refuse a legal delta
+            assert "max_step_travel" in str(err)
+            refused += 1
+            continue
+        T = res.pose
+        assert abs(T.x) < half_w and abs(T.y) < half_h, f"escaped at step {k}: {T}"
+        assert np.isfinite(res.obstacle_poses.params).all()
+        overlap = fixed_overlap(world)
+        assert overlap <= 2 * cfg.collision_slop, (
+            f"step {k} ({frame}, {target}, {delta}) ends {overlap * 1e3:.2f} mm inside")
+        worst = max(worst, overlap)
+        contacts += res.contact
+    for ob in world.obstacle_poses():  # the pushed obstacles stay inside too
+        assert abs(ob.x) < half_w and abs(ob.y) < half_h
+    assert contacts > N_FUZZ // 10  # the stream really pressed against things
+    assert refused < N_FUZZ // 20
+
+
+def test_the_issue_reproducer_stays_inside() -> None:
+    """A contact step used to leave 18-58 m/s behind; the next step threw the robot
+    through the north wall (to y = 2.276)."""
+    world = World(WorldConfig(obstacles=()), start=SE2.from_xytheta(-1.32, 1.6, 2.01))
+    world.step(SE2.from_xytheta(0.36, 0, -1.12), frame="world")
+    res = world.step(SE2.rot(0.3))
+    assert abs(res.pose.x) < 2.0 and abs(res.pose.y) < 2.0
+    assert fixed_overlap(world) <= 2 * world.config.collision_slop
+    # it turned in place against the wall: the position moved by no more than the push-out
+    assert math.hypot(res.pose.x - 1.2239, res.pose.y - 1.8213) < 0.05
+
+
+def test_turning_pressed_against_a_wall() -> None:
+    """Full-speed turns while pushed into a wall end outside it, every time."""
+    cfg = WorldConfig(obstacles=())
+    world = World(cfg, start=SE2.from_xytheta(0.0, 1.8, 0.0))
+    for k in range(60):
+        turn = cfg.max_delta_rotation * (1 if k % 3 else -1)
+        res = world.step(SE2.from_xytheta(0.0, 0.2, turn), "aligned")  # +y: into the wall
+        assert fixed_overlap(world) <= 2 * cfg.collision_slop
+        assert res.pose.y < 2.0
+
+
+# -- the travel bound ------------------------------------------------------------------------
+@pytest.mark.parametrize("turn", [1e-300, 1e-9, 0.3, 1.5, math.pi])
+def test_path_travel_is_the_arc_length(turn: float) -> None:
+    """Closed form: a screw turning by ω that moves the origin by D (a chord of a circle of
+    radius ρ = |D| / (2 sin(ω/2))) moves a point at radius ρ + r by ω (ρ + r)."""
+    D = complex(0.3, -0.4)
+    rho = abs(D) / (2 * math.sin(turn / 2))
+    assert path_travel(D, turn, 0.2) == pytest.approx(turn * (rho + 0.2), rel=1e-12)
+    assert path_travel(D, -turn, 0.2) == path_travel(D, turn, 0.2)
+    assert path_travel(D, 0.0, 0.2) == abs(D)
+
+
+@pytest.mark.parametrize("turn", [0.0, 1e-12, 0.7, -2.0, math.pi])
+@pytest.mark.parametrize("n", [1, 7, 400])
+def test_the_chords_sum_to_the_displacement_on_the_arc(turn: float, n: int) -> None:
+    D = complex(-0.25, 0.6)
+    chord, z = first_chord(D, turn, n)
+    chords = chord * z ** np.arange(n)
+    assert abs(chords.sum() - D) < 1e-14 * max(n, 1)
+    assert np.allclose(np.abs(chords), abs(chords[0]))  # equal chords: uniform speed
+    if turn:
+        # all path points lie on one circle about c = p0 + D / (1 − e^{iω})
+        points = np.concatenate([[0], np.cumsum(chords)])
+        centre = D / (1 - complex(math.cos(turn), math.sin(turn)))
+        radii = np.abs(points - centre)
+        assert np.allclose(radii, radii[0], rtol=1e-9, atol=1e-12)
+
+
+def test_a_long_world_frame_arc_is_refused_and_changes_nothing() -> None:
+    """A π/2 world-frame turn at (10⁴, 10⁴) is an arc of ~22 km: refused at once (it once
+    took 2.2 M substeps and 43 s)."""
+    world = World(WorldConfig(walls=False, obstacles=()),
+                  start=SE2.from_xytheta(1e4, 1e4, 0.0))
+    before = world.pose
+    with pytest.raises(ValueError, match=r"max_step_travel 5 m") as err:
+        world.step(SE2.rot(math.pi / 2), "world")
+    assert "along the arc" in str(err.value) and "'world'" in str(err.value)
+    assert world.pose is before and world.step_count == 0
+    # the same turn in the body frame is short: accepted, exact
+    assert world.step(SE2.rot(math.pi / 2), "body").pose.allclose(before @ SE2.rot(math.pi / 2))
+
+
+def test_travel_at_the_limit_is_accepted_and_just_beyond_refused() -> None:
+    cfg = WorldConfig(walls=False, obstacles=(), max_step_travel=2.0)
+    r = cfg.robot.radius
+    turn = 1.0
+    # a world-frame turn about the origin from distance d: travel = turn · (d + r)
+    d_ok = 2.0 / turn - r
+    world = World(cfg, start=SE2.from_xytheta(d_ok * (1 - 1e-9), 0.0, 0.0))
+    res = world.step(SE2.rot(turn), "world")
+    assert res.substeps <= math.ceil(2.0 / cfg.max_substep_motion) + 2
+    world.reset(SE2.from_xytheta(d_ok * (1 + 1e-6), 0.0, 0.0))
+    with pytest.raises(ValueError, match="max_step_travel"):
+        world.step(SE2.rot(turn), "world")
+
+
+def test_substeps_are_bounded_by_the_config() -> None:
+    """No legal command makes a step take more than max_step_travel / max_substep_motion
+    path substeps."""
+    cfg = WorldConfig(obstacles=(), skip_free_steps=False)
+    bound = math.ceil(cfg.max_step_travel / cfg.max_substep_motion) + 2
+    world = World(cfg, start=SE2.from_xytheta(1.7, 1.7, 0.0))
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        try:
+            res = world.step(limit_command(rng, cfg), FRAMES[rng.integers(3)])
+        except ValueError:
+            continue
+        assert res.substeps <= bound
+
+
+# -- staying on the group ------------------------------------------------------------------
+def off_unit(rng: np.random.Generator, cfg: WorldConfig, err: float) -> SE2:
+    """A legal delta whose rotation is ``1 + err`` long (accepted: within 1e-9 of unit)."""
+    d = limit_command(rng, cfg).params * 0.5
+    d[:2] *= (1 + err) / math.hypot(d[0], d[1])
+    return SE2(d)
+
+
+def test_slightly_non_unit_commands_keep_the_pose_on_the_group() -> None:
+    cfg = WorldConfig(walls=False, obstacles=(), max_step_travel=100.0)
+    world = World(cfg)
+    rng = np.random.default_rng(8)
+    for _ in range(2000):
+        res = world.step(off_unit(rng, cfg, 9e-10), FRAMES[rng.integers(3)])
+        assert abs(abs(complex(*res.pose.params[:2])) - 1.0) <= 1e-12
+
+
+def test_a_recording_of_1e5_slightly_non_unit_commands_loads(tmp_path: Any) -> None:
+    """Acceptance 3: 10⁵ commands 9e-10 off unit; without the projection the pose's error
+    compounds past the loader's 1e-9 within a few steps."""
+    cfg = WorldConfig(obstacles=())
+    rng = np.random.default_rng(9)
+    path = tmp_path / "drift.rrd"
+    n = 100_000
+    deltas = [off_unit(rng, cfg, rng.choice([-9e-10, 9e-10])) for _ in range(512)]
+    back = [d.inverse() for d in deltas]  # stay near the origin: the steps are free
+    with Recorder("drift", path=path) as rec:
+        world = World(cfg, recorder=rec)
+        for k in range(n // 2):
+            world.step(deltas[k % 512], "body")
+            world.step(back[k % 512], "body")
+    recording = replay_mod.load(path)
+    assert recording.steps == n
+    norms = np.hypot(*recording.trajectory.poses.params[:, :2].T)
+    assert np.abs(norms - 1.0).max() <= 1e-12
+
+
+# -- callbacks and interruptions ---------------------------------------------------------------
+class Boom(Exception):
+    pass
+
+
+def test_an_error_inside_a_pymunk_callback_surfaces(monkeypatch: pytest.MonkeyPatch) -> None:
+    """cffi prints and swallows what a callback raises; the world re-raises it after the
+    substep, refuses to go on from a half-done step, and a reset makes it usable again."""
+    import pymunk
+
+    world = World(WorldConfig(obstacles=()), start=SE2.from_xytheta(1.7, 0.0, 0.0))
+
+    def bad_normal(self: Any) -> Any:
+        raise Boom("raised inside Space.step")
+
+    monkeypatch.setattr(pymunk.Arbiter, "normal", property(bad_normal))
+    with pytest.raises(Boom, match="raised inside Space.step"):
+        world.step(SE2.trans_x(0.3))  # into the east wall: the contact's begin runs
+    assert world.step_count == 0
+    monkeypatch.undo()
+    with pytest.raises(RuntimeError, match=r"abandoned \(Boom during the physics of step 1\)"):
+        world.step(SE2.trans_x(0.01))
+    world.reset(SE2.identity())
+    assert world.step(SE2.trans_x(0.1)).pose.x == 0.1
+
+
+def test_ctrl_c_interrupts_a_long_step_and_reset_recovers() -> None:
+    """SIGALRM raising KeyboardInterrupt, as Ctrl-C does, in the middle of a step of
+    ~10⁵ substeps: the step stops (within Python's next bytecode), the world says so."""
+    cfg = WorldConfig(walls=False, obstacles=(), max_step_travel=10.0,
+                      max_substep_motion=1e-4, skip_free_steps=False)
+    world = World(cfg)
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.02)
+        with pytest.raises(KeyboardInterrupt):
+            for _ in range(200):  # each ~5000 substeps (0.5 m + a π/2 turn at 0.1 mm)
+                world.step(SE2.from_xytheta(0.5, 0.0, math.pi / 2))
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    with pytest.raises(RuntimeError, match="KeyboardInterrupt during the physics"):
+        world.step(SE2.trans_x(0.1))
+    start = SE2.from_xytheta(0.2, 0.3, 0.1)
+    world.reset(start)
+    pose = world.step(SE2.trans_x(0.1)).pose
+    assert np.array_equal(pose.params, (start @ SE2.trans_x(0.1)).params)
