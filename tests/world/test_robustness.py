@@ -230,7 +230,7 @@ def test_an_error_inside_a_pymunk_callback_surfaces(monkeypatch: pytest.MonkeyPa
         raise Boom("raised inside Space.step")
 
     monkeypatch.setattr(pymunk.Arbiter, "normal", property(bad_normal))
-    with pytest.raises(Boom, match="raised inside Space.step"):
+    with pytest.raises(Boom, match=r"raised inside Space\.step"):
         world.step(SE2.trans_x(0.3))  # into the east wall: the contact's begin runs
     assert world.step_count == 0
     monkeypatch.undo()
