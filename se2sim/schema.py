@@ -19,10 +19,11 @@ touched anything, else 0.0). An episode's start row has NaN deltas, empty frame 
 and no contact. Poses and deltas are stored as their exact float64 parameters, so a recording
 reads back bit for bit.
 
-``CONTACT_MODEL`` numbers the way the world resolves contacts; it changes when a release
-makes a step with contact end elsewhere (free-space steps are exact group results and never
-change). A recording stores the model it was made with; one without the property is model
-``UNMARKED_CONTACT_MODEL`` (se2sim 0.2.x, before the property existed).
+``CONTACT_MODEL`` (``se2sim.world``) numbers the way the world resolves contacts; it
+changes when a release makes a step with contact end elsewhere (free-space steps are exact
+group results and never change). A recording stores the model it was made with; one
+without the property is model ``UNMARKED_CONTACT_MODEL`` (se2sim 0.2.x, before the
+property existed).
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ import numpy as np
 from se2sim import __version__
 from se2sim.lie import SE2
 from se2sim.motion import Command, Frame, Target, Trajectory
+from se2sim.world import CONTACT_MODEL
 
 PROPERTIES = "se2sim"  # the recording-property entity's name
 PROPERTIES_ENTITY = f"/__properties/{PROPERTIES}"
@@ -49,7 +51,6 @@ STEP_COLUMNS: dict[str, type] = {
 POSE_COLUMNS = ("cos", "sin", "x", "y")
 DELTA_COLUMNS = ("d_cos", "d_sin", "d_x", "d_y")
 
-CONTACT_MODEL = 3  # se2sim 0.3: the contact resolution rewritten; 2 was se2sim 0.2.x
 UNMARKED_CONTACT_MODEL = 2  # the model of a recording without a contact_model property
 
 

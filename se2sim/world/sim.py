@@ -47,6 +47,11 @@ from se2sim.world.scene import Scene
 
 SETTLE_SUBSTEPS = 2  # substeps holding the final pose that end every control step
 UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected back
+#: How this world resolves contacts, stored in every recording (``se2sim.schema``): bump it
+#: with any change to the drive, the scene or the solver settings that moves a contact
+#: step's result, so that ``replay.check`` of an older recording expects the difference.
+#: 2: se2sim 0.2 (a Python velocity function); 3: se2sim 0.3 (the capped-joint drive).
+CONTACT_MODEL = 3
 
 
 @dataclass(frozen=True)
