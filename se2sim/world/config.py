@@ -252,7 +252,9 @@ class WorldConfig:
     - ``dt``: control period in [0.0001, 10] s; ``substeps``: physics steps per control step,
       an integer in [1, 10000] (at least; more are used when a command moves fast, so that no
       point of the robot moves more than ``max_substep_motion`` per substep);
-      ``max_substep_motion`` in [0.0001, 10] m, below ``wall_thickness``;
+      ``max_substep_motion`` in [0.0001, 10] m, below ``wall_thickness`` and below the
+      thickness of the robot and of every obstacle (a box's smaller side, a circle's
+      diameter);
       ``solver_iterations``: an integer in [1, 10000].
     - ``max_step_travel`` in [1e-06, 100] m: the most any point of the robot may travel along
       a command's path in one step (the arc of a world-frame rotation, not only the delta's
@@ -306,6 +308,16 @@ class WorldConfig:
                 raise _BadValue("config", key, f"({getattr(self, key)} m) must be below "
                                 f"config.wall_thickness ({self.wall_thickness} m), or the "
                                 "robot could pass through a wall")
+        # Contacts are only found once shapes overlap: a body thinner than one substep's
+        # motion could be passed through between two substeps.
+        thin = [("robot", min(self.robot.length, self.robot.width))] + [
+            (f"obstacles[{i}]", min(o.size) if o.shape == "box" else 2.0 * o.radius)
+            for i, o in enumerate(self.obstacles)]
+        for key, thickness in thin:
+            if not self.max_substep_motion < thickness:
+                raise _BadValue("config", "max_substep_motion", (
+                    f"({self.max_substep_motion} m) must be below the thickness of "
+                    f"config.{key} ({thickness:g} m), or the robot could pass through it"))
         ratio = self.max_step_travel / self.max_substep_motion
         if ratio > _MAX_TRAVEL_RATIO:
             raise _BadValue("config", "max_step_travel", (

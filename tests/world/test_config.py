@@ -171,13 +171,15 @@ FLOAT_RANGES: list[tuple[str, str, float, float, str, dict[str, Any]]] = [
     ("config", "landmarks[0][0]", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("config", "landmarks[0][1]", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("config", "dt", 1e-4, 10.0, "[0.0001, 10] s", {}),
-    ("config", "max_substep_motion", 1e-4, 10.0, "[0.0001, 10] m", {"wall_thickness": 1e3}),
+    ("config", "max_substep_motion", 1e-4, 10.0, "[0.0001, 10] m",
+     {"wall_thickness": 1e3, "robot": {"length": 20.0, "width": 20.0}, "obstacles": [],
+      "arena": [100.0, 100.0]}),
     ("config", "max_step_travel", 1e-6, 100.0, "[1e-06, 100] m", {}),
     ("config", "collision_slop", 1e-6, 1.0, "[1e-06, 1] m", {"wall_thickness": 1e3}),
     ("config", "max_delta_translation", 1e-6, 1e3, "[1e-06, 1000] m", {}),
     ("config", "max_delta_rotation", 1e-6, math.pi, "[1e-06, π] rad", {}),
-    ("robot", "length", 1e-3, 1e3, "[0.001, 1000] m", {}),
-    ("robot", "width", 1e-3, 1e3, "[0.001, 1000] m", {}),
+    ("robot", "length", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
+    ("robot", "width", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
     ("robot", "mass", 1e-3, 1e4, "[0.001, 10000] kg", {}),
     ("robot", "friction", 0.0, 10.0, "[0, 10]", {}),
     ("camera", "x", -1e4, 1e4, "[-10000, 10000] m", {}),
@@ -188,9 +190,9 @@ FLOAT_RANGES: list[tuple[str, str, float, float, str, dict[str, Any]]] = [
     ("obstacle", "x", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("obstacle", "y", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("obstacle", "theta", -1e3, 1e3, "[-1000, 1000] rad", {}),
-    ("obstacle", "size[0]", 1e-3, 1e3, "[0.001, 1000] m", {}),
-    ("obstacle", "size[1]", 1e-3, 1e3, "[0.001, 1000] m", {}),
-    ("obstacle", "radius", 1e-3, 1e3, "[0.001, 1000] m", {}),
+    ("obstacle", "size[0]", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
+    ("obstacle", "size[1]", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
+    ("obstacle", "radius", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
     ("obstacle", "mass", 1e-3, 1e4, "[0.001, 10000] kg", {}),
     ("obstacle", "friction", 0.0, 10.0, "[0, 10]", {}),
     ("obstacle", "ground_friction", 0.0, 10.0, "[0, 10]", {}),
@@ -484,20 +486,28 @@ def random_legal(rng: np.random.Generator) -> dict[str, Any]:
         return float(rng.choice([0.0, 10.0, rng.uniform(0, 10)]))
 
     wall = length()
-    motion = _loguniform(rng, 1e-4, min(10.0, 0.999 * wall))
+    obstacles = [
+        {"shape": str(rng.choice(["box", "circle"])), "x": coord(), "y": coord(),
+         "theta": angle(), "size": [length(), length()], "radius": length(),
+         "movable": bool(rng.integers(2)), "mass": mass(), "friction": friction(),
+         "ground_friction": friction()}
+        for _ in range(rng.integers(0, 4))
+    ]
+    robot = {"length": length(), "width": length(), "mass": mass(), "friction": friction()}
+    # a substep moves less than the thinnest thing it could pass through
+    thinnest = min([wall, robot["length"], robot["width"]]
+                   + [min(o["size"]) if o["shape"] == "box" else 2 * o["radius"]
+                      for o in obstacles])
+    motion = _loguniform(rng, 1e-4, min(10.0, 0.999 * max(thinnest, 1.01e-4)))
+    if motion >= thinnest:  # nothing that thin is legal with any motion: thicken it
+        robot["length"] = robot["width"] = wall = 1.0
+        obstacles = []
     return {
         "arena": [_loguniform(rng, 1e-3, 1e4), _loguniform(rng, 1e-3, 1e4)],
         "walls": bool(rng.integers(2)),
         "wall_thickness": wall,
-        "obstacles": [
-            {"shape": str(rng.choice(["box", "circle"])), "x": coord(), "y": coord(),
-             "theta": angle(), "size": [length(), length()], "radius": length(),
-             "movable": bool(rng.integers(2)), "mass": mass(), "friction": friction(),
-             "ground_friction": friction()}
-            for _ in range(rng.integers(0, 4))
-        ],
-        "robot": {"length": length(), "width": length(), "mass": mass(),
-                  "friction": friction()},
+        "obstacles": obstacles,
+        "robot": robot,
         "camera": {"x": coord(), "y": coord(), "theta": angle(),
                    "fov": float(rng.uniform(1e-6, 2 * math.pi)),
                    "max_range": _loguniform(rng, 1e-3, 1e4)},
@@ -651,3 +661,18 @@ def lookup_data(data: dict[str, Any], table: str, key: str) -> Any:
     for i in index:
         value = value[int(i)]
     return value
+
+
+@pytest.mark.parametrize(("changes", "what"), [
+    ({"robot": RobotConfig(width=0.01)}, r"config\.robot \(0\.01 m\)"),
+    ({"obstacles": (Obstacle("box", 1.0, 1.0, size=(0.5, 0.009)),)},
+     r"config\.obstacles\[0\] \(0\.009 m\)"),
+    ({"obstacles": (Obstacle("circle", 1.0, 1.0, radius=0.005),)},
+     r"config\.obstacles\[0\] \(0\.01 m\)"),
+])
+def test_a_substep_moves_less_than_the_thinnest_body(changes: dict[str, Any], what: str) -> None:
+    """Contacts are found only once shapes overlap: a 1 cm substep could jump a 9 mm post."""
+    with pytest.raises(ValueError, match=r"^config\.max_substep_motion \(0\.01 m\) must be "
+                                         rf"below the thickness of {what}"):
+        WorldConfig(**{"obstacles": (), **changes})
+    WorldConfig(**{"obstacles": (), **changes}, max_substep_motion=0.004)  # finer: fine
