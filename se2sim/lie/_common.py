@@ -7,11 +7,16 @@ Python ``complex`` values (fast: no numpy call per operation); a batch holds rea
 and work on both, because ``*``, ``+``, ``.conjugate()``, ``.real`` and ``.imag`` mean the
 same for a Python complex and for a numpy array. Only transcendental functions need a
 dispatch, done here.
+
+The batched exponential and logarithm (``exp_batch``, ``log_batch``) run in chunks of
+``CHUNK`` elements through scratch rows reused per thread, so that a large batch allocates
+nothing but its results (see "batched kernels" below).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 from typing import Any
 
 import numpy as np
@@ -84,21 +89,137 @@ def angle_of(z: Scalar) -> Any:
     return PI if theta == -PI else theta
 
 
-def half_angle_terms(theta: Any) -> tuple[Scalar, Any]:
-    """``(e^{iθ/2}, sinc(θ/2))`` with ``sinc(a) = sin(a)/a`` and ``sinc(0) = 1``.
+# -- batched kernels --------------------------------------------------------------------------
+#
+# Written as whole-array expressions, a batch of N poses allocates an N-element temporary
+# per step; at N = 10⁵ those are 0.8–1.6 MB each and land on fresh pages whose faults (~4 µs
+# each on a VM) make the speed depend on what the allocator did before (0 to 2,300 faults a
+# call). ``exp_batch`` and ``log_batch`` instead take CHUNK elements at a time through the
+# scratch rows of ``_Scratch``, made once per thread and small enough to stay in the L2
+# cache, so a call allocates nothing but its results. Every step is one numpy call with an
+# ``out=``, the same call on the same kind of operands as in the whole-array formula that the
+# docstring states, so the results are those formulas' bit for bit, whatever the chunking
+# (tests/lie/test_batched.py compares them). No compiled kernel: numpy's own loops are
+# SIMD, and the remaining cost is sin and cos (exp) and atan2 (log).
 
-    These are the two factors of the SE(2) left Jacobian ``V(θ) v = v · sinc(θ/2) e^{iθ/2}``
-    written with half angles: no cancellation anywhere, no dropped Taylor terms.
+CHUNK = 8192  # elements per chunk: 64 KiB per float row, ~0.6 MiB of scratch in all
+
+
+class _Scratch(threading.local):
+    """One thread's scratch rows for the batched kernels, made on its first call."""
+
+    def __init__(self) -> None:
+        self.f = np.empty((6, CHUNK))  # float rows
+        # Complex rows. Row 1's imaginary part is never written and stays +0.0: exp keeps
+        # its sinc there, which makes it the complex that numpy's float→complex cast makes.
+        self.z = np.zeros((2, CHUNK), np.complex128)
+        self.m = np.empty(CHUNK, np.bool_)
+
+
+_SCRATCH = _Scratch()
+
+
+def exp_batch(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(rot, trans)`` of ``Exp(ξ)`` for a C-contiguous float64 batch ``xi`` ``(..., 3)``.
+
+    The left Jacobian written with half angles, ``V(ω) v = v · sinc(a) · e^{ia}`` with
+    ``a = ω/2``, ``v = vx + i vy``, ``sinc(a) = sin(a)/a``: no cancellation anywhere, no
+    dropped Taylor terms, no thresholds::
+
+        half = cos(a) + 1j * sin(a);  sinc = sin(a) / a  (1 where a == 0)
+        rot = half * half;  trans = v * half * sinc
     """
-    if isinstance(theta, np.ndarray):
-        a = 0.5 * theta
-        sin_a = np.sin(a)
-        half = np.cos(a) + 1j * sin_a
-        sinc = np.divide(sin_a, a, out=np.ones_like(a), where=a != 0.0)
-        return half, sinc
-    h = 0.5 * theta
-    sin_h = math.sin(h)
-    return complex(math.cos(h), sin_h), (sin_h / h if h != 0.0 else 1.0)
+    shape = xi.shape[:-1]
+    flat = xi.reshape(-1, 3)
+    n = flat.shape[0]
+    rot = np.empty(n, np.complex128)
+    trans = np.empty(n, np.complex128)
+    w = flat[:, 2]
+    v = flat[:, :2].view(np.complex128)[:, 0]
+    f, z, m = _SCRATCH.f, _SCRATCH.z, _SCRATCH.m
+    for i in range(0, n, CHUNK):
+        j = min(i + CHUNK, n)
+        k = j - i
+        a = np.multiply(w[i:j], 0.5, f[0, :k])
+        sin_a = np.sin(a, f[1, :k])
+        half = z[0, :k]
+        np.cos(a, half.real)
+        np.add(sin_a, 0.0, half.imag)  # as in cos(a) + 1j * sin(a): a −0 sine becomes +0
+        sinc = z[1, :k]  # a complex with imaginary part +0.0, as numpy casts a float
+        zero = np.equal(a, 0.0, m[:k])
+        if np.count_nonzero(zero):
+            with np.errstate(invalid="ignore"):  # 0 / 0, replaced by 1
+                np.divide(sin_a, a, sinc.real)
+            sinc.real[zero] = 1.0
+        else:
+            np.divide(sin_a, a, sinc.real)
+        np.multiply(half, half, rot[i:j])
+        t = np.multiply(v[i:j], half, trans[i:j])
+        np.multiply(t, sinc, t)
+    return rot.reshape(shape), trans.reshape(shape)
+
+
+def log_batch(rot: np.ndarray, trans: np.ndarray) -> np.ndarray:
+    """``Log`` ``(..., 3)`` = ``(vx, vy, ω)`` of the poses ``(rot, trans)`` (complex, one shape).
+
+    The half angle without sin or cos. For ``r = c + i s`` with ``m = |r|``: ``ω = atan2(s,
+    c)`` in (-π, π], ``a = ω/2``, and ``Log = (t · (α − i a), ω)`` with ``α = a cot a``
+    (since ``V(ω)⁻¹ t = t e^{−ia} a / sin a``). The half-angle unit complex ``e^{ia}`` is
+    ``(1 + r/m) / |1 + r/m|``, so ``tan a = (s/m) / (1 + c/m) = (1 − c/m) / (s/m)``; taking
+    for each ``c`` the form without cancellation::
+
+        m = sqrt(c * c + s * s);  P = |c| / m + 1;  A = |s| / m
+        X, Y = (P, A) if c ≥ 0 else (A, P)
+        α = |ω| / Y * X * 0.5   (1 where Y == 0, i.e. at ω = 0)
+
+    ``X, Y`` are picked without a branch as ``max(±copysign(P, c), A)``: ``P ≥ 1 ≥ A``
+    (at ``c = ±0`` both are 1). Exact for every angle, π included (``α = 0``), and for an
+    ``r`` off the unit circle by rounding drift: it is read as ``r / m``, as ``atan2`` reads
+    it (down to subnormal angles, where ``A`` rounds as ``ω`` does).
+    """
+    shape = rot.shape
+    r = rot.reshape(-1)
+    t = trans.reshape(-1)
+    n = r.shape[0]
+    out = np.empty((n, 3))
+    out_v = out[:, :2].view(np.complex128)[:, 0]
+    out_w = out[:, 2]
+    f, z, m = _SCRATCH.f, _SCRATCH.z, _SCRATCH.m
+    for i in range(0, n, CHUNK):
+        j = min(i + CHUNK, n)
+        k = j - i
+        c, s, w, mag, p, x = f[0, :k], f[1, :k], f[2, :k], f[3, :k], f[4, :k], f[5, :k]
+        mk = m[:k]
+        c[...] = r[i:j].real  # contiguous copies: atan2 is 3× faster on them
+        s[...] = r[i:j].imag
+        np.arctan2(s, c, w)
+        if np.count_nonzero(np.equal(w, -PI, mk)):
+            w[mk] = PI
+        np.multiply(c, c, mag)
+        np.add(mag, np.multiply(s, s, p), mag)
+        np.sqrt(mag, mag)
+        np.divide(np.abs(c, p), mag, p)
+        np.add(p, 1.0, p)
+        a = np.divide(np.abs(s, s), mag, mag)  # |s| / m; s and m are not needed any more
+        np.copysign(p, c, x)
+        y = np.maximum(np.negative(x, c), a, out=c)
+        np.maximum(x, a, out=x)
+        alpha = np.abs(w, s)
+        at_zero = np.count_nonzero(np.equal(y, 0.0, mk))  # Y = 0 where ω = 0: α is 1 there
+        if at_zero:
+            with np.errstate(invalid="ignore"):  # 0 / 0, replaced below
+                np.divide(alpha, y, alpha)
+        else:
+            np.divide(alpha, y, alpha)
+        np.multiply(alpha, x, alpha)
+        coef = z[0, :k]
+        np.multiply(alpha, 0.5, coef.real)
+        np.multiply(w, -0.5, coef.imag)
+        if at_zero:
+            coef.real[mk] = 1.0
+        np.multiply(t[i:j], coef, out_v[i:j])
+        out_w[i:j] = w
+    return out.reshape(*shape, 3)
 
 
 def points_to_complex(name: str, points: Any) -> np.ndarray:

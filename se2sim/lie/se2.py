@@ -136,7 +136,7 @@ class SE2:
             vx, vy, w = arr.tolist()
             if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(w)):
                 raise ValueError(f"xi must be finite, got {arr}")
-            # Inline single-pose path (same formulas as c.half_angle_terms, no calls).
+            # Inline single-pose path (the formulas of c.exp_batch, no calls).
             a = 0.5 * w
             sin_a = math.sin(a)
             half = complex(math.cos(a), sin_a)
@@ -144,11 +144,9 @@ class SE2:
             out._rot = half * half
             out._trans = complex(vx, vy) * half * (sin_a / a if a != 0.0 else 1.0)
             return out
-        arr = np.ascontiguousarray(c.as_float_array("xi", arr))  # for the complex view below
+        arr = np.ascontiguousarray(c.as_float_array("xi", arr))  # for the complex view in it
         c.check_shape("xi", arr, (3,))
-        halves, sincs = c.half_angle_terms(arr[..., 2])
-        v = arr[..., :2].view(np.complex128)[..., 0]
-        return cls._make(halves * halves, v * halves * sincs)
+        return cls._make(*c.exp_batch(arr))
 
     @classmethod
     def stack(cls, poses: Sequence[SE2], axis: int = 0) -> SE2:
@@ -257,21 +255,25 @@ class SE2:
         return SE2._make(r_inv, -(r_inv * self._trans))
 
     def log(self) -> np.ndarray:
-        """Logarithm ``(..., 3)`` = ``(vx, vy, ω)``, ω in (-π, π]; well defined at ω = π."""
+        """Logarithm ``(..., 3)`` = ``(vx, vy, ω)``, ω in (-π, π]; well defined at ω = π.
+
+        ``v = t · (α − i ω/2)`` with ``α = (ω/2) cot(ω/2)`` taken from the rotation's
+        complex without sin or cos (formulas in ``_common.log_batch``)."""
         r = self._rot
-        if type(r) is complex:  # single pose, inline
-            w = math.atan2(r.imag, r.real)
+        if type(r) is complex:  # single pose, inline: the formulas of c.log_batch
+            cr, sr = r.real, r.imag
+            w = math.atan2(sr, cr)
             w = math.pi if w == -math.pi else w
-            a = 0.5 * w
-            sin_a = math.sin(a)
-            v = self._trans * complex(math.cos(a), -sin_a) / (sin_a / a if a != 0.0 else 1.0)
+            mag = math.sqrt(cr * cr + sr * sr)
+            p = abs(cr) / mag + 1.0
+            a = abs(sr) / mag
+            if cr >= 0.0:  # (X, Y) = (P, A); at cr = ±0 both picks give P = A = 1
+                alpha = abs(w) / a * p * 0.5 if a != 0.0 else 1.0
+            else:
+                alpha = abs(w) / p * a * 0.5
+            v = self._trans * complex(alpha, w * -0.5)
             return np.array([v.real, v.imag, w])
-        w = c.angle_of(self._rot)
-        half, sinc = c.half_angle_terms(w)
-        v = self._trans * half.conjugate() / sinc
-        if not isinstance(v, np.ndarray):
-            return np.array([v.real, v.imag, w])
-        return np.stack([v.real, v.imag, w], axis=-1)
+        return c.log_batch(np.asarray(r), np.asarray(self._trans))
 
     def adjoint(self) -> np.ndarray:
         """Adjoint ``(..., 3, 3)``: ``Ad(T) ξ = Log(T Exp(ξ) T⁻¹)`` for ξ = (vx, vy, ω)."""
