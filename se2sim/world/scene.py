@@ -141,11 +141,13 @@ class Scene:
         """Poses ``(k,)`` of the movable obstacles, in config order."""
         if not self.movable:
             return SE2.identity(shape=(0,))
-        bodies = [body for body, _ in self.movable]
-        # pymunk keeps (cos, sin) of each body: taken as they are, no trigonometry
-        rot = np.array([complex(*b.rotation_vector) for b in bodies])
-        trans = np.array([complex(*b.position) for b in bodies])
-        return SE2._make(rot, trans)
+        rot, trans = [], []
+        for body, _ in self._movable:
+            # pymunk keeps (cos, sin) of each body: taken as they are, no trigonometry
+            r, p = lib.cpBodyGetRotation(body), lib.cpBodyGetPosition(body)
+            rot.append(complex(r.x, r.y))
+            trans.append(complex(p.x, p.y))
+        return SE2._make(np.array(rot), np.array(trans))
 
     def place_robot(self, x: float, y: float, angle: float) -> None:
         """Put the robot at rest at ``(x, y)`` [m] with pymunk angle ``angle`` [rad]."""
