@@ -1,5 +1,13 @@
 """Benchmark se2sim's SE(2) against spatialmath-python and jaxlie, on the CPU.
 
+Each library is timed in **its own fresh Python process**, as a user's script runs it: the
+driver starts ``python benchmarks/bench_se2.py --worker LIB`` for LIB in se2sim,
+spatialmath, jaxlie and the copy floor; a worker imports only its library, times its ops and
+prints one JSON line. (A process that has run other libraries first has another heap
+history, and that changes how fast large arrays are allocated and touched.) The repeats are
+rounds: round r runs every library's worker once, so a slow spell of the shared machine
+slows all libraries alike; the tables show the medians over the rounds.
+
 One run measures and prints:
 
 1. Single pose, µs per op: compose, inverse, exp, log and act on a point, for se2sim,
@@ -12,22 +20,22 @@ One run measures and prints:
    ``jax.block_until_ready``.
 2. Batched, ns per pose for N = 100 000 poses: compose, exp, log for se2sim, jaxlie
    after ``jax.jit`` (jaxlie's native leading batch axis), spatialmath (a Python list of
-   poses: too slow for N = 100 000, so measured with a smaller N, stated in the table) and
-   a floor: ``np.copyto`` of one N x 4 float64 array, i.e. the bytes of one batch of poses.
-   (A compose reads two batches and writes one, so it moves about three floors' worth.)
+   poses: too slow for N = 100 000, so measured with a smaller N, stated in the table), and
+   the minor page faults per call. The **copy floor**: ``np.copyto`` of one N x 4 float64
+   array into another, i.e. reading and writing the bytes of one batch of poses (3.2 MB
+   each way), in its own worker too. A compose reads two batches and writes one.
 
-Every number is the median over repeats of ``timeit`` (the number of calls per repeat is
-chosen so a repeat lasts 20-40 ms), as the machine may be shared and noisy; the repeats
-of all libraries are interleaved, so a slow spell slows them alike. jax runs in
-float64 (``jax_enable_x64``), so every library computes in float64. Before timing, each
-peer's results are checked against se2sim's (matrices, tangents, points within 1e-9).
-Then the goals are printed, each with whether it is met.
+In a worker every timing is one ``timeit`` repeat whose number of calls was chosen (by
+doubling) so that it lasts 20-40 ms; the calls that chose it also warm the op up. jax runs
+in float64 (``jax_enable_x64``), so every library computes in float64. Before any timing a
+``--check`` process checks each peer's results against se2sim's (matrices, tangents,
+points within 1e-9). Then the goals are printed, each with whether it is met.
 
 Run (the peers are in the ``bench`` extra; a missing one is skipped)::
 
     pip install -e ".[bench]"
-    python benchmarks/bench_se2.py            # full: 15 repeats per timing
-    python benchmarks/bench_se2.py --quick    # 3 repeats per timing
+    python benchmarks/bench_se2.py            # full: 15 rounds
+    python benchmarks/bench_se2.py --quick    # 3 rounds
 
 This is a benchmark, not a test: it always exits 0 once it has run.
 """
@@ -36,10 +44,15 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import importlib.util
+import json
 import os
 import platform
+import resource
 import statistics
+import subprocess
 import sys
+import time
 import timeit
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -48,17 +61,19 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from se2sim import SE2
-
 N = 10**5  # batch size
 N_SPATIALMATH = 10**3  # spatialmath batches are Python lists of 3x3 matrices: slow
 TOL = 1e-9  # agreement tolerance
-TARGET_S = 0.02  # a repeat lasts at least this long (and at most about twice)
+TARGET_S = 0.02  # a timed repeat lasts at least this long (and at most about twice)
 MISSING = "not installed (pip install -e .[bench])"
+ROUNDS, ROUNDS_QUICK = 15, 3
 
 SINGLE_OPS = ("compose", "inverse", "exp", "log", "act")
 BATCH_OPS = ("compose", "exp", "log")
 POSE_OPS = {"compose", "inverse", "exp"}  # ops that return poses
+# The workers: library -> the modules it needs (a worker is skipped if one is missing).
+WORKERS = {"se2sim": ("se2sim",), "spatialmath": ("spatialmath",),
+           "jaxlie": ("jax", "jaxlie"), "floor": ()}
 
 # Single-pose inputs: T, U = (x, y, θ); XI = (vx, vy, ω); P a point.
 T_XYT = (1.0, 2.0, 0.3)
@@ -79,33 +94,31 @@ class Impl:
     n: int = 1  # poses per call
 
 
-# -- timing ---------------------------------------------------------------------------------
-def calls_per_repeat(timer: timeit.Timer) -> int:
-    """Doubling calls until one repeat lasts TARGET_S, so a repeat takes 20-40 ms."""
+# -- timing (in a worker) -------------------------------------------------------------------
+def minor_faults() -> int:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+
+
+def time_op(fn: Fn, n: int) -> tuple[float, float]:
+    """(seconds per pose, minor page faults per call) of one timed repeat of ``fn``.
+
+    The calls per repeat are doubled until a repeat lasts TARGET_S (so the repeat takes
+    20-40 ms); those calls also warm ``fn`` up, as a script's first calls do."""
+    timer = timeit.Timer(fn)
     number = 1
     while timer.timeit(number) < TARGET_S:
         number *= 2
-    return number
+    faults = minor_faults()
+    seconds = timer.timeit(number)
+    return seconds / (number * n), (minor_faults() - faults) / number
 
 
-def time_all(impls: list[Impl], repeats: int, scale: float) -> dict[str, dict[str, float]]:
-    """Median time per pose of every op of every impl, in units of ``1/scale`` seconds.
-
-    The repeats are interleaved (round r times every impl and op once), so that a slow
-    spell of the shared machine hits all libraries alike and the ratios stay fair.
-    """
-    jobs = {}
-    for impl in impls:
-        for op, fn in impl.ops.items():
-            timer = timeit.Timer(fn)
-            jobs[impl.name, op] = (timer, calls_per_repeat(timer), impl.n)
-    samples: dict[tuple[str, str], list[float]] = {key: [] for key in jobs}
-    for _ in range(repeats):
-        for key, (timer, number, n) in jobs.items():
-            samples[key].append(timer.timeit(number) * scale / (number * n))
-    out: dict[str, dict[str, float]] = {impl.name: {} for impl in impls}
-    for (name, op), values in samples.items():
-        out[name][op] = statistics.median(values)
+def time_impl(impl: Impl, scale: float) -> dict[str, Any]:
+    """Every op of ``impl``: time per pose in units of ``1/scale`` s, and faults per call."""
+    out: dict[str, Any] = {}
+    for op, fn in impl.ops.items():
+        t, faults = time_op(fn, impl.n)
+        out[op] = {"t": t * scale, "faults": faults}
     return out
 
 
@@ -129,6 +142,8 @@ def import_jax() -> Any:
 
 
 def se2sim_single() -> Impl:
+    from se2sim import SE2
+
     T, U = SE2.from_xytheta(*T_XYT), SE2.from_xytheta(*U_XYT)
     xi, p = np.array(XI), np.array(P)
     ops = {
@@ -142,6 +157,8 @@ def se2sim_single() -> Impl:
 
 
 def se2sim_batch(xi_a: np.ndarray, xi_b: np.ndarray) -> Impl:
+    from se2sim import SE2
+
     A, B = SE2.exp(xi_a), SE2.exp(xi_b)
     ops = {"compose": lambda: A @ B, "exp": lambda: SE2.exp(xi_a), "log": A.log}
     return Impl("se2sim", ops, SE2.as_matrix, len(xi_a))
@@ -227,7 +244,8 @@ def jaxlie_batch(jax: Any, jaxlie: Any, xi_a: np.ndarray, xi_b: np.ndarray) -> I
 
 
 def copy_floor(n: int) -> Impl:
-    """np.copyto of one (n, 4) float64 array: the bytes of one batch of poses."""
+    """np.copyto of one (n, 4) float64 array into another: one batch of poses read and
+    written once, into memory allocated (and touched) beforehand."""
     src = np.random.default_rng(1).random((n, 4))
     dst = np.empty_like(src)
     return Impl("copy floor", {"copy": lambda: np.copyto(dst, src)}, np.asarray, n)
@@ -245,7 +263,36 @@ def batch_tangents(n: int) -> tuple[np.ndarray, np.ndarray]:
     return draw(), draw()
 
 
-# -- agreement ------------------------------------------------------------------------------
+def build(lib: str) -> tuple[list[Impl], list[Impl]]:
+    """The single-pose and batched implementations of ``lib`` (installed, else empty)."""
+    xi_a, xi_b = batch_tangents(N)
+    if lib == "se2sim":
+        return [se2sim_single()], [se2sim_batch(xi_a, xi_b)]
+    if lib == "spatialmath":
+        sm = import_spatialmath()
+        return ([], []) if sm is None else \
+            ([spatialmath_single(sm)], [spatialmath_batch(sm, xi_a, xi_b)])
+    if lib == "jaxlie":
+        jx = import_jax()
+        if jx is None:
+            return [], []
+        jax, jaxlie = jx
+        single = [jaxlie_single(jax, jaxlie, mode) for mode in ("per-call", "jit", "eager")]
+        return single, [jaxlie_batch(jax, jaxlie, xi_a, xi_b)]
+    if lib == "floor":
+        return [], [copy_floor(N)]
+    raise ValueError(f"no worker {lib!r}; workers: {', '.join(WORKERS)}")
+
+
+def worker(lib: str) -> dict[str, Any]:
+    """One library's timings, in this (fresh) process: {impl name: {op: {t, faults}}} for
+    "single" (µs per op) and "batch" (ns per pose)."""
+    single, batch = build(lib)
+    return {"single": {impl.name: time_impl(impl, 1e6) for impl in single},
+            "batch": {impl.name: time_impl(impl, 1e9) for impl in batch}}
+
+
+# -- agreement (one --check process, before any timing) ------------------------------------
 def canonical(impl: Impl, op: str) -> np.ndarray:
     """``op``'s result as float64: poses as (..., 3, 3) matrices, else flat arrays."""
     out = impl.ops[op]()
@@ -306,6 +353,67 @@ def check_agreement(ref: Impl, peers: list[Impl], ops: tuple[str, ...], what: st
     return n_notes
 
 
+def check(libs: list[str]) -> None:
+    """Every installed peer's results against se2sim's, printed; exits on a disagreement."""
+    single, batch = build("se2sim")
+    for lib in libs:
+        if lib not in ("se2sim", "floor"):
+            s, b = build(lib)
+            single += s
+            batch += b
+    notes = check_agreement(single[0], single[1:], SINGLE_OPS, "single", {})
+    notes += check_agreement(batch[0], batch[1:], BATCH_OPS, "batch",
+                             {"log": batch_tangents(N)[0]})
+    if len(single) == 1:
+        print("  no peer installed: nothing to compare")
+    else:
+        print("  results agree: every peer computes the same poses, tangents and points"
+              + (" (within 1e-9 except as noted: there se2sim is exact, the peer is not)"
+                 if notes else f" within {TOL:.0e}"))
+
+
+# -- the driver -----------------------------------------------------------------------------
+def installed(lib: str) -> bool:
+    return all(importlib.util.find_spec(m) is not None for m in WORKERS[lib])
+
+
+def run_self(*args: str) -> subprocess.CompletedProcess[str]:
+    """This script in a fresh interpreter, with ``args``."""
+    return subprocess.run([sys.executable, os.path.abspath(__file__), *args],
+                          capture_output=True, text=True, check=False)
+
+
+Samples = dict[str, dict[str, dict[str, list[float]]]]  # part -> impl -> op -> per round
+
+
+def run_rounds(libs: list[str], rounds: int) -> tuple[Samples, Samples]:
+    """``rounds`` rounds, each running every library's worker once (the order rotates).
+
+    Returns the times and the page faults per call, every round's value kept."""
+    times: Samples = {"single": {}, "batch": {}}
+    faults: Samples = {"single": {}, "batch": {}}
+    for r in range(rounds):
+        t0 = time.perf_counter()
+        for lib in libs[r % len(libs):] + libs[: r % len(libs)]:
+            done = run_self("--worker", lib)
+            if done.returncode != 0:
+                sys.exit(f"worker {lib} failed:\n{done.stderr}")
+            result = json.loads(done.stdout.strip().splitlines()[-1])
+            for part, impls in result.items():
+                for name, ops in impls.items():
+                    for op, m in ops.items():
+                        times[part].setdefault(name, {}).setdefault(op, []).append(m["t"])
+                        faults[part].setdefault(name, {}).setdefault(op, []).append(
+                            m["faults"])
+        print(f"  round {r + 1}/{rounds}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    return times, faults
+
+
+def medians(samples: dict[str, dict[str, list[float]]]) -> dict[str, dict[str, float]]:
+    return {name: {op: statistics.median(v) for op, v in ops.items()}
+            for name, ops in samples.items()}
+
+
 # -- printing -------------------------------------------------------------------------------
 def fmt(x: float | None) -> str:
     if x is None:
@@ -337,7 +445,16 @@ def print_results(title: str, unit: str, ops: tuple[str, ...],
                     [[op, *(fmt(times[n][op] / ref[op]) + "×" for n in peers)] for op in ops])
 
 
-def print_machine(repeats: int) -> None:
+def print_faults(faults: dict[str, dict[str, float]]) -> None:
+    names = list(faults)
+    ops = list(dict.fromkeys(op for n in names for op in faults[n]))
+    print_table("Minor page faults per call (batched; median)", ["op", *names],
+                [[op, *("-" if op not in faults[n] else f"{faults[n][op]:.0f}" for n in names)]
+                 for op in ops])
+
+
+def print_machine(rounds: int, libs: list[str]) -> None:
+    affinity: int | None
     try:
         affinity = len(os.sched_getaffinity(0))
     except AttributeError:
@@ -352,8 +469,9 @@ def print_machine(repeats: int) -> None:
             print(f"  {pkg}: {MISSING}")
     if os.environ.get("OPENBLAS_CORETYPE"):
         print(f"  OPENBLAS_CORETYPE={os.environ['OPENBLAS_CORETYPE']}")
-    print(f"  {repeats} repeats per timing, each >= {TARGET_S * 1e3:.0f} ms; "
-          f"batch N = {N}, spatialmath batch N = {N_SPATIALMATH}")
+    print(f"  one fresh process per library and round ({', '.join(libs)}); {rounds} rounds; "
+          f"each timing one repeat of >= {TARGET_S * 1e3:.0f} ms; batch N = {N}, "
+          f"spatialmath batch N = {N_SPATIALMATH}")
 
 
 # -- goals ----------------------------------------------------------------------------------
@@ -363,8 +481,14 @@ class Goal(NamedTuple):
     measured: str
 
 
+def spread(num: list[float], den: list[float]) -> str:
+    """The per-round range of the ratio num / den (both from the same round's workers)."""
+    ratios = [a / b for a, b in zip(num, den, strict=True)]
+    return f"per round {min(ratios):.2f}–{max(ratios):.2f}×"
+
+
 def goals(single: dict[str, dict[str, float]], batch: dict[str, dict[str, float]],
-          floor: float) -> list[Goal]:
+          floor: float, samples: Samples) -> list[Goal]:
     """The performance goals, judged on the medians."""
     s, b = single["se2sim"], batch["se2sim"]
     out = [
@@ -378,14 +502,18 @@ def goals(single: dict[str, dict[str, float]], batch: dict[str, dict[str, float]
             out.append(Goal(f"single {op} >= 5× faster than {peer}",
                             None if ratio is None else ratio >= 5.0,
                             "-" if ratio is None else f"{ratio:.1f}×"))
-    out.append(Goal("batched compose <= 4× copy floor", b["compose"] <= 4 * floor,
-                    f"{b['compose'] / floor:.1f}× ({fmt(b['compose'])} vs {fmt(floor)} ns)"))
+    ratio = b["compose"] / floor
+    out.append(Goal("batched compose <= 2.5× copy floor", ratio <= 2.5,
+                    f"{ratio:.2f}× ({fmt(b['compose'])} vs {fmt(floor)} ns; " + spread(
+                        samples["batch"]["se2sim"]["compose"],
+                        samples["batch"]["copy floor"]["copy"]) + ")"))
     for op in ("exp", "log"):
         jit = batch.get("jaxlie jit", {}).get(op)
-        out.append(Goal(f"batched {op} faster than jaxlie jit",
-                        None if jit is None else b[op] < jit,
-                        "-" if jit is None else f"{fmt(b[op])} vs {fmt(jit)} ns "
-                        f"(jaxlie jit / se2sim = {jit / b[op]:.2f}×)"))
+        out.append(Goal(f"batched {op} >= 2× faster than jaxlie jit",
+                        None if jit is None else jit / b[op] >= 2.0,
+                        "-" if jit is None else f"{jit / b[op]:.2f}× ({fmt(b[op])} vs "
+                        f"{fmt(jit)} ns; " + spread(samples["batch"]["jaxlie jit"][op],
+                                                    samples["batch"]["se2sim"][op]) + ")"))
     return out
 
 
@@ -400,56 +528,48 @@ def print_goals(results: list[Goal]) -> None:
 
 
 # -- main -----------------------------------------------------------------------------------
-def build(xi_a: np.ndarray, xi_b: np.ndarray) -> tuple[list[Impl], list[Impl]]:
-    """The single-pose and batched implementations of every installed library."""
-    single, batch = [se2sim_single()], [se2sim_batch(xi_a, xi_b)]
-    sm = import_spatialmath()
-    if sm is None:
-        print(f"  spatialmath-python: {MISSING}; skipped")
-    else:
-        single.append(spatialmath_single(sm))
-    jx = import_jax()
-    if jx is None:
-        print(f"  jax / jaxlie: {MISSING}; skipped")
-    else:
-        single += [jaxlie_single(*jx, mode) for mode in ("per-call", "jit", "eager")]
-        batch.append(jaxlie_batch(*jx, xi_a, xi_b))
-    if sm is not None:
-        batch.append(spatialmath_batch(sm, xi_a, xi_b))
-    return single, batch
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="3 repeats instead of 15")
-    repeats = 3 if parser.parse_args().quick else 15
+    parser.add_argument("--quick", action="store_true",
+                        help=f"{ROUNDS_QUICK} rounds instead of {ROUNDS}")
+    parser.add_argument("--rounds", type=int, help="this many rounds")
+    parser.add_argument("--worker", choices=list(WORKERS),
+                        help="(internal) time one library in this process, print JSON")
+    parser.add_argument("--check", nargs="*", metavar="LIB",
+                        help="(internal) check the peers' results against se2sim's")
+    args = parser.parse_args()
+    if args.worker:
+        print(json.dumps(worker(args.worker)))
+        return
+    if args.check is not None:
+        check(args.check)
+        return
 
-    print_machine(repeats)
-    xi_a, xi_b = batch_tangents(N)
-    single, batch = build(xi_a, xi_b)
+    rounds = args.rounds or (ROUNDS_QUICK if args.quick else ROUNDS)
+    libs = [lib for lib in WORKERS if installed(lib)]
+    print_machine(rounds, libs)
+    for lib in WORKERS:
+        if lib not in libs:
+            print(f"  {lib}: {MISSING}; skipped")
 
-    print("\nAgreement with se2sim (checked before timing)")
-    notes = check_agreement(single[0], single[1:], SINGLE_OPS, "single", {})
-    notes += check_agreement(batch[0], batch[1:], BATCH_OPS, "batch", {"log": xi_a})
-    if len(single) == 1:
-        print("  no peer installed: nothing to compare")
-    else:
-        print("  results agree: every peer computes the same poses, tangents and points"
-              + (" (within 1e-9 except as noted: there se2sim is exact, the peer is not)"
-                 if notes else f" within {TOL:.0e}"))
+    print("\nAgreement with se2sim (checked before timing, in one process)")
+    done = run_self("--check", *libs)
+    print(done.stdout, end="")
+    if done.returncode != 0:
+        sys.exit(done.stderr)
 
-    t_single = time_all(single, repeats, 1e6)
+    times, faults = run_rounds(libs, rounds)
+    t_single, t_batch = medians(times["single"]), medians(times["batch"])
     print_results("Single pose", "µs per op", SINGLE_OPS, t_single)
-
-    t_batch = time_all([*batch, copy_floor(N)], repeats, 1e9)
     floor = t_batch.pop("copy floor")["copy"]
     print_results(f"Batched, N = {N} unless stated", "ns per pose", BATCH_OPS, t_batch)
-    print(f"\n  copy floor: np.copyto of one N x 4 float64 array (one batch of poses): "
-          f"{fmt(floor)} ns per pose")
-    print(f"  batched compose / copy floor = {t_batch['se2sim']['compose'] / floor:.1f}× "
-          "(compose reads two batches and writes one: ~3 floors of traffic)")
+    print_faults(medians(faults["batch"]))
+    print(f"\n  copy floor: np.copyto of one N x 4 float64 array into another (one batch of "
+          f"poses read and written once): {fmt(floor)} ns per pose")
+    print(f"  batched compose / copy floor = {t_batch['se2sim']['compose'] / floor:.2f}× "
+          "(compose reads two batches and writes one: 1.5 floors of traffic at the least)")
 
-    print_goals(goals(t_single, t_batch, floor))
+    print_goals(goals(t_single, t_batch, floor, times))
 
 
 if __name__ == "__main__":
