@@ -119,6 +119,41 @@ class _Scratch(threading.local):
 _SCRATCH = _Scratch()
 
 
+def _pair(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two contiguous complex results of ``n`` elements, in one allocation.
+
+    One block rather than two: glibc malloc raises its mmap and trim thresholds to the
+    largest block freed, and with two blocks of half the size a loop that frees its
+    results can be served fresh (page-faulting) memory on every call."""
+    rot, trans = np.empty((2, n), np.complex128)
+    return rot, trans
+
+
+def compose_batch(r1: Any, t1: Any, r2: Any, t2: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(r1 * r2, t1 + r1 * t2)``: the parts of ``(R1, t1)(R2, t2)``, broadcast.
+
+    Operands of one shape go through in chunks, so that ``r1 * t2`` is still in the cache
+    when ``t1`` is added (a compose then reads each operand once and writes each result
+    once); others, with numpy's broadcasting, in one go. Either way the same two products
+    and sum, bit for bit."""
+    shape = np.broadcast_shapes(np.shape(r1), np.shape(r2))
+    n = math.prod(shape)
+    rot, trans = _pair(n)
+    if all(isinstance(z, np.ndarray) and z.shape == shape for z in (r1, t1, r2, t2)):
+        r1, t1, r2, t2 = (z.reshape(-1) for z in (r1, t1, r2, t2))
+        for i in range(0, n, CHUNK):
+            j = min(i + CHUNK, n)
+            np.multiply(r1[i:j], r2[i:j], rot[i:j])
+            t = np.multiply(r1[i:j], t2[i:j], trans[i:j])
+            np.add(t1[i:j], t, t)
+        return rot.reshape(shape), trans.reshape(shape)
+    rot, trans = rot.reshape(shape), trans.reshape(shape)
+    np.multiply(r1, r2, rot)
+    np.multiply(r1, t2, trans)
+    np.add(t1, trans, trans)
+    return rot, trans
+
+
 def exp_batch(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(rot, trans)`` of ``Exp(ξ)`` for a C-contiguous float64 batch ``xi`` ``(..., 3)``.
 
@@ -132,8 +167,7 @@ def exp_batch(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     shape = xi.shape[:-1]
     flat = xi.reshape(-1, 3)
     n = flat.shape[0]
-    rot = np.empty(n, np.complex128)
-    trans = np.empty(n, np.complex128)
+    rot, trans = _pair(n)
     w = flat[:, 2]
     v = flat[:, :2].view(np.complex128)[:, 0]
     f, z, m = _SCRATCH.f, _SCRATCH.z, _SCRATCH.m

@@ -231,7 +231,7 @@ class SE2:
             out._trans = self._trans + self._rot * other._trans
             return out
         if isinstance(other, SE2):
-            return SE2._make(self._rot * other._rot, self._trans + self._rot * other._trans)
+            return SE2._make(*c.compose_batch(self._rot, self._trans, other._rot, other._trans))
         if isinstance(other, SO2):
             raise TypeError("SE2 @ SO2 is ambiguous; use SE2.from_rotation_translation")
         p = np.asarray(other, dtype=np.float64)

@@ -1,10 +1,10 @@
-"""Batched exp and log in chunks: bit for bit the whole-array formulas, at every size.
+"""Batched compose, exp and log in chunks: bit for bit the whole-array formulas, at every size.
 
-``se2sim.lie._common.exp_batch`` / ``log_batch`` work ``CHUNK`` elements at a time through
-scratch rows reused per thread. The oracles here are the formulas as plain whole-array numpy
-expressions, evaluated on the whole batch at once:
+``se2sim.lie._common.compose_batch`` / ``exp_batch`` / ``log_batch`` work ``CHUNK`` elements
+at a time (exp and log through scratch rows reused per thread). The oracles here are the
+formulas as plain whole-array numpy expressions, evaluated on the whole batch at once:
 
-- ``exp_whole``: the batched exponential se2sim used before chunking, verbatim;
+- ``compose_whole``, ``exp_whole``: what se2sim computed before chunking, verbatim;
 - ``log_whole``: the logarithm's half angle without sin/cos as its docstring states it, with
   the branch on the sign of ``c`` written as ``np.where`` (the kernel picks without a branch).
 
@@ -42,6 +42,11 @@ ULP_1 = 2.0**-52  # one ulp of 1
 
 
 # -- oracles -----------------------------------------------------------------------------------
+def compose_whole(r1: object, t1: object, r2: object, t2: object) -> tuple[np.ndarray, ...]:
+    """se2sim's composition before chunking (SE2.__matmul__)."""
+    return r1 * r2, t1 + r1 * t2  # type: ignore[operator]
+
+
 def exp_whole(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """se2sim's batched exponential before chunking (SE2.exp with its half_angle_terms)."""
     xi = np.ascontiguousarray(xi)
@@ -123,7 +128,58 @@ def poses(shape: tuple[int, ...], seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 SIZES = [0, 1, 2, 7, CHUNK - 1, CHUNK, CHUNK + 1, 2 * CHUNK + 3]
+chunks = st.integers(1, 9)  # a patched CHUNK: chunk boundaries everywhere in a small batch
+finite = st.one_of(st.floats(-1e6, 1e6), st.sampled_from(SPECIAL))
 SHAPES = [(), (0,), (2, 0), (3, 4), (5, CHUNK // 2 + 1), (2, 3, CHUNK // 3)]
+
+
+# -- compose -----------------------------------------------------------------------------------
+def parts(shape: tuple[int, ...], seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rot, trans = c.exp_batch(twists(shape, seed))
+    return rot, trans
+
+
+@pytest.mark.parametrize("shape", [(n,) for n in SIZES] + SHAPES, ids=str)
+def test_compose_batch_is_the_whole_array_formula_bit_for_bit(shape: tuple[int, ...]) -> None:
+    (r1, t1), (r2, t2) = parts(shape, 20), parts(shape, 21)
+    for got, want in zip(c.compose_batch(r1, t1, r2, t2), compose_whole(r1, t1, r2, t2),
+                         strict=True):
+        assert_same_bits(got, want)
+
+
+@pytest.mark.parametrize(("a", "b"), [((3, 1), (4,)), ((), (CHUNK + 3,)), ((CHUNK + 3,), ()),
+                                      ((2, CHUNK), (CHUNK,)), ((5,), (1,))], ids=str)
+def test_compose_batch_broadcasts_like_the_formula(a: tuple[int, ...], b: tuple[int, ...]) -> None:
+    (r1, t1), (r2, t2) = parts(a, 22), parts(b, 23)
+    if a == ():  # a single pose holds Python complex numbers
+        r1, t1 = complex(r1), complex(t1)
+    if b == ():
+        r2, t2 = complex(r2), complex(t2)
+    for got, want in zip(c.compose_batch(r1, t1, r2, t2), compose_whole(r1, t1, r2, t2),
+                         strict=True):
+        assert_same_bits(got, np.asarray(want))
+
+
+@given(chunks, st.integers(0, 30).flatmap(lambda n: st.tuples(*[
+    hnp.arrays(np.complex128, n, elements=st.complex_numbers(max_magnitude=1e3))] * 4)))
+def test_compose_batch_any_chunk_any_numbers(chunk: int, zs: tuple[np.ndarray, ...]) -> None:
+    with mock.patch.object(c, "CHUNK", chunk):
+        got = c.compose_batch(*zs)
+    for g, w in zip(got, compose_whole(*zs), strict=True):
+        assert_same_bits(g, w)
+
+
+def test_se2_compose_of_batches_is_the_formula_and_read_only() -> None:
+    A, B = SE2.exp(twists((CHUNK + 9,), 24)), SE2.exp(twists((CHUNK + 9,), 25))
+    C = A @ B
+    want = compose_whole(A._rot, A._trans, B._rot, B._trans)
+    for part, w in zip((C._rot, C._trans), want, strict=True):
+        assert_same_bits(np.asarray(part), w)
+        assert isinstance(part, np.ndarray)
+        assert part.flags.c_contiguous and not part.flags.writeable
+    A2, B2 = A[::2], B[::-2]  # non-contiguous operands
+    want = compose_whole(A2._rot, A2._trans, B2._rot, B2._trans)
+    assert_same_bits((A2 @ B2).params, SE2._make(*want).params)
 
 
 # -- exp ---------------------------------------------------------------------------------------
@@ -144,9 +200,6 @@ def test_se2_exp_of_a_batch_is_the_whole_array_formula(n: int) -> None:
     assert_same_bits(np.asarray(T._rot), want_rot)
     assert_same_bits(np.asarray(T._trans), want_trans)
 
-
-chunks = st.integers(1, 9)
-finite = st.one_of(st.floats(-1e6, 1e6), st.sampled_from(SPECIAL))
 
 
 @given(chunks, hnp.arrays(np.float64, st.tuples(st.integers(0, 40), st.just(3)),
