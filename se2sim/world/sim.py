@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Protocol, cast
+from typing import Any, NamedTuple, Protocol, cast
 
 import numpy as np
 import pymunk
@@ -75,9 +75,8 @@ class StepObserver(Protocol):
         """Called after every ``World.step`` with its result."""
 
 
-@dataclass(frozen=True)
-class StepResult:
-    """What one control step did.
+class StepResult(NamedTuple):
+    """What one control step did (an immutable record: read it by field name).
 
     ``command``: the command that was stepped (delta, frame, target); ``pose``:
     ``T_world_robot`` after the step; ``commanded``: the exact target pose of the command;
@@ -131,6 +130,9 @@ class World:
         self._scene = self._new_scene()
         self._scene.check_obstacles()
         self._pose = SE2.identity()
+        self._angle = 0.0  # pymunk's unwrapped robot angle [rad]
+        self._robot_placed = True  # whether pymunk's robot is at the pose (skips defer it)
+        self._obstacles_at_rest: bool | None = True  # None: not known, read pymunk
         self._obstacle_poses = self._scene.obstacle_poses()
         self._broken: str | None = None
         self.step_count = 0
@@ -162,7 +164,10 @@ class World:
 
     @property
     def space(self) -> pymunk.Space:
-        """The pymunk space of the current episode (``reset`` builds a new one)."""
+        """The pymunk space of the current episode (``reset`` builds a new one). Whoever
+        reaches in may change it: the world then re-reads the obstacles' motion."""
+        self._place_robot()
+        self._obstacles_at_rest = None
         return self._scene.space
 
     def obstacle_poses(self) -> SE2:
@@ -190,6 +195,8 @@ class World:
         self._scene = scene
         self._pose = T
         self._angle = T.theta  # pymunk's unwrapped robot angle
+        self._robot_placed = True
+        self._obstacles_at_rest = True
         self._obstacle_poses = scene.obstacle_poses()
         self._broken = None
         self.step_count = 0
@@ -236,66 +243,71 @@ class World:
         T_start = self._pose
         commanded = _on_group(target_pose(T_start, delta, frame, target, self.T_robot_camera))
         start = cast(complex, T_start._trans)
-        displacement = cast(complex, commanded._trans) - start
+        end = cast(complex, commanded._trans)
+        displacement = end - start
         travel = path_travel(displacement, turn, self._radius)
         if travel > cfg.max_step_travel:
             raise ValueError(
                 f"delta's path moves a point of the robot {travel:.6g} m (along the arc, in "
                 f"frame {frame.value!r} from x={T_start.x:.6g}, y={T_start.y:.6g}), more "
                 f"than max_step_travel {cfg.max_step_travel:.6g} m")
-        scene = self._scene
-        angle0 = self._angle
-        snap_error = 0.0
         contact = self._contact
-        obstacles_at_rest = scene.stop_creeping_obstacles()
-        if (cfg.skip_free_steps and obstacles_at_rest
-                and scene.nothing_within(start,
-                                         travel + self._radius + cfg.max_substep_motion)):
-            substeps = 0  # proven contact-free: the physics would end on `commanded` too
+        if self._obstacles_at_rest is None:
+            self._obstacles_at_rest = self._scene.stop_creeping_obstacles()
+        angle0 = self._angle
+        if (cfg.skip_free_steps and self._obstacles_at_rest and self._scene.nothing_within(
+                start, travel + self._radius + cfg.max_substep_motion)):
+            # Proven contact-free: the physics would end on `commanded` too. The snapped
+            # angle depends on the start angle only, so a skipped and a simulated free
+            # step leave the robot body in the same state (placed when next needed).
+            self._angle = angle0 + _wrap(commanded.theta - angle0)
+            self._robot_placed = False
+            self._pose = commanded
+            substeps = 0
+            snap_error = 0.0
             contact.clear()
         else:
-            substeps = self._simulate(displacement, turn, travel, obstacles_at_rest)
-        if contact.touched:
-            x, y, angle = scene.robot_state()
-            self._pose = SE2.from_xytheta(x, y, angle)
-            self._angle = angle
-        else:
-            # The snapped angle depends on the start angle only, so a skipped and a
-            # simulated free step leave the robot body in the same state.
-            snapped = angle0 + _wrap(commanded.theta - angle0)
-            if substeps:
-                x, y, angle = scene.robot_state()
-                snap_error = max(abs(x - commanded.x), abs(y - commanded.y),
-                                 abs(angle - snapped))
-            scene.place_robot(commanded.x, commanded.y, snapped)
-            self._pose = commanded
-            self._angle = snapped
+            substeps = self._simulate(displacement, turn, travel)
+            snap_error = self._land(commanded, end, angle0)
         self.step_count += 1
         self.time = self.step_count * cfg.dt
-        result = StepResult(
-            command=Command._trusted(delta, frame, target),
-            pose=self._pose,
-            commanded=commanded,
-            contact=contact.touched,
-            contact_normal=contact.normal_array(),
-            contact_impulse=contact.impulse,
-            obstacle_poses=self._obstacle_poses,
-            substeps=substeps,
-            snap_error=snap_error,
-            step=self.step_count,
-            time=self.time,
-        )
+        result = StepResult(Command._trusted(delta, frame, target), self._pose, commanded,
+                            contact.touched, contact.normal_array(), contact.impulse,
+                            self._obstacle_poses, substeps, snap_error, self.step_count,
+                            self.time)
         if self.recorder is not None:
             self.recorder.on_step(result)
         return result
 
-    def _simulate(self, displacement: complex, turn: float, travel: float,
-                  obstacles_at_rest: bool) -> int:
+    def _land(self, commanded: SE2, end: complex, angle0: float) -> float:
+        """After a simulated step: the pose read back from pymunk if anything was touched,
+        else snapped to ``commanded``; the snap's size [m or rad] (0 after contact)."""
+        scene = self._scene
+        x, y, angle = scene.robot_state()
+        if self._contact.touched:
+            self._pose = SE2.from_xytheta(x, y, angle)
+            self._angle = angle
+            return 0.0
+        snapped = angle0 + _wrap(commanded.theta - angle0)
+        scene.place_robot(end.real, end.imag, snapped)
+        self._pose = commanded
+        self._angle = snapped
+        return max(abs(x - end.real), abs(y - end.imag), abs(angle - snapped))
+
+    def _place_robot(self) -> None:
+        """Put pymunk's robot where the world's pose is, if skipped steps moved it."""
+        if not self._robot_placed:
+            t = cast(complex, self._pose._trans)
+            self._scene.place_robot(t.real, t.imag, self._angle)
+            self._robot_placed = True
+
+    def _simulate(self, displacement: complex, turn: float, travel: float) -> int:
         """Drive the robot through pymunk along the command's path; the substeps used."""
         cfg = self.config
         scene = self._scene
+        self._place_robot()
         n = max(cfg.substeps, math.ceil(travel / cfg.max_substep_motion))
-        if not obstacles_at_rest:  # a sliding obstacle moves no more per substep
+        if not self._obstacles_at_rest:  # a sliding obstacle moves no more per substep
             n = max(n, math.ceil(scene.obstacle_speed() * cfg.dt / cfg.max_substep_motion))
         n = min(n, self._max_substeps)
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
@@ -317,6 +329,7 @@ class World:
             raise
         if scene.movable:
             self._obstacle_poses = scene.obstacle_poses()
+            self._obstacles_at_rest = scene.stop_creeping_obstacles()
         return n + SETTLE_SUBSTEPS
 
 

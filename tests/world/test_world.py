@@ -20,12 +20,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pymunk
 import pytest
 
 from se2sim import SE2
 from se2sim.motion import path_poses, rollout, target_pose
 from se2sim.world import EpisodeStart, Obstacle, World, WorldConfig
-from se2sim.world.scene import ROBOT_TYPE
+from se2sim.world.scene import MOVABLE_TYPE, ROBOT_TYPE
 
 PI = math.pi
 # The physics runs every step in these (the skip of provably free steps is tested apart).
@@ -100,6 +101,12 @@ class SubstepSpy:
         return SE2.from_xytheta(xyt[:, 0], xyt[:, 1], xyt[:, 2])
 
 
+def robot_body(world: World) -> Any:
+    """The robot's pymunk body, found through the public ``space``."""
+    (body,) = [s.body for s in world.space.shapes if s.collision_type == ROBOT_TYPE]
+    return body
+
+
 def random_delta(rng: np.random.Generator, cfg: WorldConfig) -> SE2:
     """Uniform over the allowed set: |t| ≤ max_delta_translation, |θ| ≤ max_delta_rotation."""
     r = cfg.max_delta_translation * math.sqrt(rng.uniform())
@@ -155,8 +162,9 @@ def test_skipped_free_steps_equal_simulated_ones_bit_for_bit(frame: str) -> None
         a, b = skip.step(d, frame, target), sim.step(d, frame, target)
         assert a.substeps == 0 and b.substeps > 0 and b.snap_error <= 1e-12
         assert np.array_equal(a.pose.params, b.pose.params)
-        # and pymunk is left in the same state (its unwrapped angle included)
-        ra, rb = skip._scene.robot, sim._scene.robot
+        # and pymunk is left in the same state (its unwrapped angle included), as seen by
+        # whoever reaches in through `space`
+        ra, rb = (robot_body(world) for world in (skip, sim))
         assert (ra.position, ra.angle, ra.velocity) == (rb.position, rb.angle, rb.velocity)
 
 
@@ -172,8 +180,9 @@ def test_steps_within_reach_of_a_wall_are_simulated() -> None:
 
 def test_a_sliding_obstacle_keeps_the_physics_on() -> None:
     world = World(WorldConfig())
-    box = world._scene.movable[0][0]
-    box.velocity = (-1.0, 0.0)  # pushed earlier: still sliding
+    (box,) = [s.body for s in world.space.shapes if s.collision_type == MOVABLE_TYPE
+              and isinstance(s, pymunk.Poly)]
+    box.velocity = (-1.0, 0.0)  # reached in through `space`: sliding
     assert world.step(SE2.trans_x(0.01)).substeps > 0
     x0 = box.position.x
     assert world.step(SE2.trans_x(0.01)).substeps > 0 and box.position.x < x0
