@@ -129,25 +129,29 @@ def _pair(n: int) -> tuple[np.ndarray, np.ndarray]:
     return rot, trans
 
 
-def compose_batch(r1: Any, t1: Any, r2: Any, t2: Any) -> tuple[np.ndarray, np.ndarray]:
+def compose_batch(r1: Any, t1: Any, r2: Any, t2: Any) -> tuple[Any, Any]:
     """``(r1 * r2, t1 + r1 * t2)``: the parts of ``(R1, t1)(R2, t2)``, broadcast.
 
-    Operands of one shape go through in chunks, so that ``r1 * t2`` is still in the cache
-    when ``t1`` is added (a compose then reads each operand once and writes each result
-    once); others, with numpy's broadcasting, in one go. Either way the same two products
-    and sum, bit for bit."""
-    shape = np.broadcast_shapes(np.shape(r1), np.shape(r2))
-    n = math.prod(shape)
-    rot, trans = _pair(n)
-    if all(isinstance(z, np.ndarray) and z.shape == shape for z in (r1, t1, r2, t2)):
+    A batch of more than CHUNK poses is composed into one allocation for both parts, with
+    ``out=``: operands of one shape in chunks, so that ``r1 * t2`` is still in the cache
+    when ``t1`` is added (each operand read once, each result written once), others in one
+    go. Smaller batches take the expression itself. Either way the same two products and
+    sum, bit for bit."""
+    big1 = type(r1) is np.ndarray and r1.size > CHUNK
+    if not (big1 or (type(r2) is np.ndarray and r2.size > CHUNK)):
+        return r1 * r2, t1 + r1 * t2
+    if big1 and r1.shape == np.shape(t1) == np.shape(r2) == np.shape(t2):
+        shape = r1.shape
+        rot, trans = _pair(r1.size)
         r1, t1, r2, t2 = (z.reshape(-1) for z in (r1, t1, r2, t2))
-        for i in range(0, n, CHUNK):
-            j = min(i + CHUNK, n)
+        for i in range(0, rot.size, CHUNK):
+            j = i + CHUNK
             np.multiply(r1[i:j], r2[i:j], rot[i:j])
             t = np.multiply(r1[i:j], t2[i:j], trans[i:j])
             np.add(t1[i:j], t, t)
         return rot.reshape(shape), trans.reshape(shape)
-    rot, trans = rot.reshape(shape), trans.reshape(shape)
+    shape = np.broadcast_shapes(np.shape(r1), np.shape(r2))
+    rot, trans = (z.reshape(shape) for z in _pair(math.prod(shape)))
     np.multiply(r1, r2, rot)
     np.multiply(r1, t2, trans)
     np.add(t1, trans, trans)
