@@ -17,14 +17,17 @@ How a control step works (``World.step``):
    motion equals the group result bit for bit. Contact: the pose is read back from pymunk.
 4. A step that provably touches nothing — no shape within the reach of its path and every
    movable obstacle at rest — skips 2 (``config.skip_free_steps``): it would end on the
-   analytic target anyway. ``StepResult.substeps`` is then 0. (pymunk's contact caches do
-   not advance in a skipped step, so a later contact with a movable obstacle can resolve
-   slightly differently than with skipping off; with fixed obstacles only it cannot.)
+   analytic target anyway. ``StepResult.substeps`` is then 0; pymunk's robot is placed
+   when next needed. (pymunk's own state — the last substep length, the obstacles' floor
+   friction — does not advance in a skipped step, so a later contact with a movable
+   obstacle can resolve slightly differently than with skipping off; with fixed
+   obstacles only it cannot.)
 
 The pose stays on the group: a rotation that drifted more than ``UNIT_DRIFT`` from unit
 (commands are accepted up to 1e-9 off) is projected back, so every recorded pose loads.
-An exception inside a pymunk callback is re-raised after the substep; an exception or a
-Ctrl-C during the physics abandons the step and the world refuses to step until ``reset``.
+An exception inside a pymunk callback (which cffi would print and swallow) is re-raised
+once ``Space.step`` has returned; it, or a Ctrl-C during the physics, abandons the step,
+and the world refuses to step again until ``reset``.
 
 Time per control step is exactly ``config.dt``, split into ``n + 2`` equal substeps.
 """
