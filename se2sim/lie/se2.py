@@ -263,14 +263,13 @@ class SE2:
         if type(r) is complex:  # single pose, inline: the formulas of c.log_batch
             cr, sr = r.real, r.imag
             w = math.atan2(sr, cr)
-            w = math.pi if w == -math.pi else w
             mag = math.sqrt(cr * cr + sr * sr)
-            p = abs(cr) / mag + 1.0
-            a = abs(sr) / mag
-            if cr >= 0.0:  # (X, Y) = (P, A); at cr = ±0 both picks give P = A = 1
-                alpha = abs(w) / a * p * 0.5 if a != 0.0 else 1.0
-            else:
-                alpha = abs(w) / p * a * 0.5
+            if cr >= 0.0:  # (X, Y) = (P, A); ω has the sign of s; at cr = ±0, P = A = 1
+                a = sr / mag
+                alpha = w / a * (cr / mag + 1.0) * 0.5 if a != 0.0 else 1.0
+            else:  # (X, Y) = (A, P), P = 1 − c/m; only here can atan2 give −π
+                w = math.pi if w == -math.pi else w
+                alpha = abs(w) / (1.0 - cr / mag) * abs(sr / mag) * 0.5
             v = self._trans * complex(alpha, w * -0.5)
             return np.array([v.real, v.imag, w])
         return c.log_batch(np.asarray(r), np.asarray(self._trans))
