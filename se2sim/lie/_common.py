@@ -99,8 +99,9 @@ def angle_of(z: Scalar) -> Any:
 # cache, so a call allocates nothing but its results. Every step is one numpy call with an
 # ``out=``, the same call on the same kind of operands as in the whole-array formula that the
 # docstring states, so the results are those formulas' bit for bit, whatever the chunking
-# (tests/lie/test_batched.py compares them). No compiled kernel: numpy's own loops are
-# SIMD, and the remaining cost is sin and cos (exp) and atan2 (log).
+# (tests/lie/test_batched.py compares them). No step writes over its own input: numpy's
+# in-place ufuncs are twice as slow on one-element arrays, and no faster on others. No
+# compiled kernel: numpy's own loops are SIMD; what remains is sin and cos (exp), atan2 (log).
 
 CHUNK = 8192  # elements per chunk: 64 KiB per float row, ~0.6 MiB of scratch in all
 
@@ -112,7 +113,7 @@ class _Scratch(threading.local):
         self.f = np.empty((6, CHUNK))  # float rows
         # Complex rows. Row 1's imaginary part is never written and stays +0.0: exp keeps
         # its sinc there, which makes it the complex that numpy's float→complex cast makes.
-        self.z = np.zeros((2, CHUNK), np.complex128)
+        self.z = np.zeros((3, CHUNK), np.complex128)
         self.m = np.empty(CHUNK, np.bool_)
 
 
@@ -192,8 +193,7 @@ def exp_batch(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         else:
             np.divide(sin_a, a, sinc.real)
         np.multiply(half, half, rot[i:j])
-        t = np.multiply(v[i:j], half, trans[i:j])
-        np.multiply(t, sinc, t)
+        np.multiply(np.multiply(v[i:j], half, z[2, :k]), sinc, trans[i:j])
     return rot.reshape(shape), trans.reshape(shape)
 
 
@@ -226,30 +226,27 @@ def log_batch(rot: np.ndarray, trans: np.ndarray) -> np.ndarray:
     for i in range(0, n, CHUNK):
         j = min(i + CHUNK, n)
         k = j - i
-        c, s, w, mag, p, x = f[0, :k], f[1, :k], f[2, :k], f[3, :k], f[4, :k], f[5, :k]
+        f0, f1, f2, f3, f4, f5 = f[0, :k], f[1, :k], f[2, :k], f[3, :k], f[4, :k], f[5, :k]
         mk = m[:k]
+        c, s = f0, f1
         c[...] = r[i:j].real  # contiguous copies: atan2 is 3× faster on them
         s[...] = r[i:j].imag
-        np.arctan2(s, c, w)
+        w = np.arctan2(s, c, f2)
         if np.count_nonzero(np.equal(w, -PI, mk)):
             w[mk] = PI
-        np.multiply(c, c, mag)
-        np.add(mag, np.multiply(s, s, p), mag)
-        np.sqrt(mag, mag)
-        np.divide(np.abs(c, p), mag, p)
-        np.add(p, 1.0, p)
-        a = np.divide(np.abs(s, s), mag, mag)  # |s| / m; s and m are not needed any more
-        np.copysign(p, c, x)
-        y = np.maximum(np.negative(x, c), a, out=c)
-        np.maximum(x, a, out=x)
-        alpha = np.abs(w, s)
+        mag = np.sqrt(np.add(np.multiply(c, c, f3), np.multiply(s, s, f4), f5), f3)
+        p = np.add(np.divide(np.abs(c, f4), mag, f5), 1.0, f4)
+        x = np.copysign(p, c, f5)  # ±P
+        a = np.divide(np.abs(s, f0), mag, f4)  # (c, s, p and m are not needed any more)
+        y = np.maximum(np.negative(x, f1), a, out=f3)
+        x = np.maximum(x, a, out=f0)
         at_zero = np.count_nonzero(np.equal(y, 0.0, mk))  # Y = 0 where ω = 0: α is 1 there
         if at_zero:
             with np.errstate(invalid="ignore"):  # 0 / 0, replaced below
-                np.divide(alpha, y, alpha)
+                ratio = np.divide(np.abs(w, f1), y, f4)
         else:
-            np.divide(alpha, y, alpha)
-        np.multiply(alpha, x, alpha)
+            ratio = np.divide(np.abs(w, f1), y, f4)
+        alpha = np.multiply(ratio, x, f5)
         coef = z[0, :k]
         np.multiply(alpha, 0.5, coef.real)
         np.multiply(w, -0.5, coef.imag)
