@@ -20,8 +20,10 @@ One run measures and prints:
    ``jax.block_until_ready``.
 2. Batched, ns per pose for N = 100 000 poses: compose, exp, log for se2sim, jaxlie
    after ``jax.jit`` (jaxlie's native leading batch axis), spatialmath (a Python list of
-   poses: too slow for N = 100 000, so measured with a smaller N, stated in the table), and
-   the minor page faults per call. The **copy floor**: ``np.copyto`` of one N x 4 float64
+   poses: too slow for N = 100 000, so measured with a smaller N, stated in the table), the
+   minor page faults per call, and the cores each kept busy (process CPU time / wall time:
+   jax's XLA runs a large batch on several threads, se2sim and numpy on one), with the
+   ratios per core that follow. The **copy floor**: ``np.copyto`` of one N x 4 float64
    array into another, i.e. reading and writing the bytes of one batch of poses (3.2 MB
    each way), in its own worker too. A compose reads two batches and writes one.
 
@@ -99,8 +101,9 @@ def minor_faults() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
 
 
-def time_op(fn: Fn, n: int) -> tuple[float, float]:
-    """(seconds per pose, minor page faults per call) of one timed repeat of ``fn``.
+def time_op(fn: Fn, n: int) -> tuple[float, float, float]:
+    """(seconds per pose, minor page faults per call, CPU time / wall time) of one timed
+    repeat of ``fn``; the CPU time is the process's, all its threads together.
 
     The calls per repeat are doubled until a repeat lasts TARGET_S (so the repeat takes
     20-40 ms); those calls also warm ``fn`` up, as a script's first calls do."""
@@ -108,17 +111,19 @@ def time_op(fn: Fn, n: int) -> tuple[float, float]:
     number = 1
     while timer.timeit(number) < TARGET_S:
         number *= 2
-    faults = minor_faults()
+    faults, cpu = minor_faults(), time.process_time()
     seconds = timer.timeit(number)
-    return seconds / (number * n), (minor_faults() - faults) / number
+    cpu = time.process_time() - cpu
+    return seconds / (number * n), (minor_faults() - faults) / number, cpu / seconds
 
 
 def time_impl(impl: Impl, scale: float) -> dict[str, Any]:
-    """Every op of ``impl``: time per pose in units of ``1/scale`` s, and faults per call."""
+    """Every op of ``impl``: time per pose in units of ``1/scale`` s, faults per call and
+    the cores it kept busy (CPU time / wall time)."""
     out: dict[str, Any] = {}
     for op, fn in impl.ops.items():
-        t, faults = time_op(fn, impl.n)
-        out[op] = {"t": t * scale, "faults": faults}
+        t, faults, cores = time_op(fn, impl.n)
+        out[op] = {"t": t * scale, "faults": faults, "cores": cores}
     return out
 
 
@@ -386,12 +391,13 @@ def run_self(*args: str) -> subprocess.CompletedProcess[str]:
 Samples = dict[str, dict[str, dict[str, list[float]]]]  # part -> impl -> op -> per round
 
 
-def run_rounds(libs: list[str], rounds: int) -> tuple[Samples, Samples]:
+def run_rounds(libs: list[str], rounds: int) -> dict[str, Samples]:
     """``rounds`` rounds, each running every library's worker once (the order rotates).
 
-    Returns the times and the page faults per call, every round's value kept."""
-    times: Samples = {"single": {}, "batch": {}}
-    faults: Samples = {"single": {}, "batch": {}}
+    Returns {"t": times, "faults": page faults per call, "cores": CPU / wall time}, every
+    round's value kept."""
+    found: dict[str, Samples] = {key: {"single": {}, "batch": {}}
+                                 for key in ("t", "faults", "cores")}
     for r in range(rounds):
         t0 = time.perf_counter()
         for lib in libs[r % len(libs):] + libs[: r % len(libs)]:
@@ -402,11 +408,11 @@ def run_rounds(libs: list[str], rounds: int) -> tuple[Samples, Samples]:
             for part, impls in result.items():
                 for name, ops in impls.items():
                     for op, m in ops.items():
-                        times[part].setdefault(name, {}).setdefault(op, []).append(m["t"])
-                        faults[part].setdefault(name, {}).setdefault(op, []).append(
-                            m["faults"])
+                        for key, samples in found.items():
+                            samples[part].setdefault(name, {}).setdefault(op, []).append(
+                                m[key])
         print(f"  round {r + 1}/{rounds}: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
-    return times, faults
+    return found
 
 
 def medians(samples: dict[str, dict[str, list[float]]]) -> dict[str, dict[str, float]]:
@@ -445,12 +451,12 @@ def print_results(title: str, unit: str, ops: tuple[str, ...],
                     [[op, *(fmt(times[n][op] / ref[op]) + "×" for n in peers)] for op in ops])
 
 
-def print_faults(faults: dict[str, dict[str, float]]) -> None:
-    names = list(faults)
-    ops = list(dict.fromkeys(op for n in names for op in faults[n]))
-    print_table("Minor page faults per call (batched; median)", ["op", *names],
-                [[op, *("-" if op not in faults[n] else f"{faults[n][op]:.0f}" for n in names)]
-                 for op in ops])
+def print_per_op(title: str, values: dict[str, dict[str, float]], spec: str) -> None:
+    names = list(values)
+    ops = list(dict.fromkeys(op for n in names for op in values[n]))
+    print_table(title, ["op", *names],
+                [[op, *("-" if op not in values[n] else format(values[n][op], spec)
+                        for n in names)] for op in ops])
 
 
 def print_machine(rounds: int, libs: list[str]) -> None:
@@ -558,12 +564,21 @@ def main() -> None:
     if done.returncode != 0:
         sys.exit(done.stderr)
 
-    times, faults = run_rounds(libs, rounds)
+    found = run_rounds(libs, rounds)
+    times = found["t"]
     t_single, t_batch = medians(times["single"]), medians(times["batch"])
     print_results("Single pose", "µs per op", SINGLE_OPS, t_single)
     floor = t_batch.pop("copy floor")["copy"]
     print_results(f"Batched, N = {N} unless stated", "ns per pose", BATCH_OPS, t_batch)
-    print_faults(medians(faults["batch"]))
+    print_per_op("Minor page faults per call (batched; median)",
+                 medians(found["faults"]["batch"]), ".0f")
+    cores = medians(found["cores"]["batch"])
+    print_per_op("Cores kept busy: CPU time / wall time (batched; median)", cores, ".2f")
+    print_table("Batched, per core: CPU time per pose, peer / se2sim (median)",
+                ["op", *(f"{n} / se2sim" for n in t_batch if n != "se2sim")],
+                [[op, *(fmt(t_batch[n][op] * cores[n][op]
+                            / (t_batch["se2sim"][op] * cores["se2sim"][op])) + "×"
+                        for n in t_batch if n != "se2sim")] for op in BATCH_OPS])
     print(f"\n  copy floor: np.copyto of one N x 4 float64 array into another (one batch of "
           f"poses read and written once): {fmt(floor)} ns per pose")
     print(f"  batched compose / copy floor = {t_batch['se2sim']['compose'] / floor:.2f}× "
