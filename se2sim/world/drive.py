@@ -24,6 +24,7 @@ the solver, not Python, weighs the drive against walls and obstacles.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import pymunk
 from pymunk._chipmunk_cffi import lib  # raw Chipmunk calls: the per-substep hot path
@@ -86,10 +87,12 @@ class Drive:
 
     def run(self, x: float, y: float, angle: float, displacement: complex, turn: float,
             n: int, settle: int, h: float, travel: float, slop: float,
-            radius: float) -> None:
+            radius: float, read_contacts: Callable[[], None]) -> None:
         """Drive the robot from rest at ``(x, y, angle)`` (pymunk's unwrapped angle) along
         the screw path (``displacement`` [m], ``turn`` [rad]) in ``n`` substeps of ``h``
-        [s], then ``settle`` substeps holding the end pose. The robot is left at rest.
+        [s], then ``settle`` substeps (at least 2) that land it on the end pose (or
+        against what stops it) and push it out of overlaps. The robot is left at rest.
+        ``read_contacts`` is called after the last substep with the drive on.
 
         The robot runs one substep behind the control body: pymunk moves bodies at the
         *start* of a substep with the velocity the previous one solved, so the first
@@ -134,22 +137,30 @@ class Drive:
                 _set_velocity(control, (u.real, u.imag))
                 _space_step(space, h)
                 u *= z
-        # Settle: hold the exact end pose; the robot arrives in the first settle substep
-        # (or stays against what stops it), the next ones integrate the solver's push-out.
+        # Settle. Substep 1: the robot moves along the last chord (pymunk integrates what
+        # the previous substep solved), onto the end pose or into what stops it, and the
+        # drive, holding the end pose, solves the last correction: at most 2 × slop, as
+        # a contact not yet touched gets no say in it. Substep 2: the drive off, the robot
+        # moves by that correction. Every later one starts the robot at rest, so that only
+        # the solver's push-out of overlaps moves it. The joints end with no accumulated
+        # impulse, which pymunk would otherwise warm-start the next step with, scaled by
+        # the ratio of substep lengths (and not clamped against that step's caps).
         end = complex(x, y) + displacement
         lib.cpBodySetPosition(control, (end.real, end.imag))
         lib.cpBodySetAngle(control, angle + turn)
         _set_velocity(control, (0.0, 0.0))
         _set_angular_velocity(control, 0.0)
-        for _ in range(settle - 1):
-            _space_step(space, h)
-        # The last substep only integrates what the one before solved; solving it with
-        # the drive off leaves the joints no accumulated impulse, which pymunk would
-        # otherwise warm-start the next step with, scaled by the ratio of substep lengths
-        # (and not clamped against that step's caps).
+        lib.cpConstraintSetMaxBias(self._pivot, 2.0 * slop / h)
+        lib.cpConstraintSetMaxBias(self._gear, 2.0 * slop / radius / h)
+        _space_step(space, h)
+        read_contacts()
         lib.cpConstraintSetMaxForce(self._pivot, 0.0)
         lib.cpConstraintSetMaxForce(self._gear, 0.0)
         _space_step(space, h)
+        for _ in range(settle - 2):
+            _set_velocity(robot, (0.0, 0.0))
+            _set_angular_velocity(robot, 0.0)
+            _space_step(space, h)
         self._come_to_rest(h)
 
     def _forget_contacts(self) -> None:

@@ -11,8 +11,9 @@ How a control step works (``World.step``):
    bounded by ``max_step_travel / max_substep_motion``.
 2. ``drive.Drive`` runs the path: a kinematic control body follows it exactly and two
    capped joints pull the robot after it, solved by pymunk together with the contacts, in
-   C (no Python inside ``Space.step``). Two settle substeps hold the end pose. Every
-   simulated step starts and ends with the robot at rest, so no velocity carries over.
+   C (no Python inside ``Space.step``). Three settle substeps land it on the end pose (or
+   against what stops it) and push it out of overlaps. Every simulated step starts and
+   ends with the robot at rest, so no velocity carries over.
 3. No contact during the step: the pose is snapped to the analytic target, so free-space
    motion equals the group result bit for bit. Contact: the pose is read back from pymunk.
 4. A step that provably touches nothing — no shape within the reach of its path and every
@@ -29,7 +30,7 @@ An exception inside a pymunk callback (which cffi would print and swallow) is re
 once ``Space.step`` has returned; it, or a Ctrl-C during the physics, abandons the step,
 and the world refuses to step again until ``reset``.
 
-Time per control step is exactly ``config.dt``, split into ``n + 2`` equal substeps.
+Time per control step is exactly ``config.dt``, split into ``n + 3`` equal substeps.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ from se2sim.world.config import WorldConfig
 from se2sim.world.drive import path_travel
 from se2sim.world.scene import Scene
 
-SETTLE_SUBSTEPS = 2  # substeps holding the final pose that end every control step
+SETTLE_SUBSTEPS = 3  # substeps ending each step: land the robot, push out its overlaps
 UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected back
 #: How this world resolves contacts, stored in every recording (``se2sim.schema``): bump it
 #: with any change to the drive, the scene or the solver settings that moves a contact
@@ -85,11 +86,12 @@ class StepResult(NamedTuple):
     ``T_world_robot`` after the step; ``commanded``: the exact target pose of the command;
     ``contact``: whether the robot touched anything during the step;
     ``contact_normal``: ``(2,)`` world-frame unit normal of the strongest contact, pointing
-    from the robot into what it touched (the strongest held at the end of the step, else
+    from the robot into what it touched (the strongest held as the drive stops, else
     the last one that began; zeros without contact); ``contact_impulse``: contact impulse
-    on the robot in the step's last substep [N·s] (0 when the contact ended before);
+    on the robot in the step's last substep with the drive on [N·s] (0 when the contact
+    ended before);
     ``obstacle_poses``: ``(k,)`` poses of the movable obstacles; ``substeps``: physics
-    substeps used (the two settle substeps included; 0 when the step provably touched
+    substeps used (the three settle substeps included; 0 when the step provably touched
     nothing and skipped the physics); ``snap_error``: for a
     simulated step without contact, how far pymunk's own result was from the analytic
     target before the snap [m or rad, max over x, y, θ] (0 otherwise); ``step``: index of
@@ -316,13 +318,10 @@ class World:
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
         x, y = self._pose.x, self._pose.y
         contact = self._contact
-        contact.clear()
+        contact.clear(scene.robot)
         try:
             scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
-                            travel, cfg.collision_slop, self._radius)
-            if contact.error is not None:
-                raise contact.error
-            contact.finish_step(scene.robot)
+                            travel, cfg.collision_slop, self._radius, contact.read_held)
             if contact.error is not None:
                 raise contact.error
         except BaseException as err:  # Ctrl-C, or an error a pymunk callback raised
@@ -339,8 +338,9 @@ class World:
 class _ContactLog:
     """The robot's contacts over one control step, read without Python in the substeps: a
     pymunk ``begin`` callback marks each contact as it begins (the drive starts every step's
-    contacts afresh, so one held over from the last step begins again); the contacts still
-    held when the step ends are read once, for the strongest normal and the impulse.
+    contacts afresh, so one held over from the last step begins again); the contacts held
+    in the last substep with the drive on are read once, for the strongest normal and the
+    impulse the robot was pushing with.
 
     Both run from a handler registered for the robot's collision type, and pymunk hands
     such a handler (and ``each_arbiter`` of the robot) arbiters with the robot first: the
@@ -349,12 +349,15 @@ class _ContactLog:
 
     def __init__(self) -> None:
         self.error: BaseException | None = None
+        self._robot: pymunk.Body | None = None
         self.clear()
 
-    def clear(self) -> None:
+    def clear(self, robot: pymunk.Body | None = None) -> None:
+        """Nothing touched yet; ``robot``: the body whose contacts ``read_held`` reads."""
         self.touched = False
         self.impulse = 0.0
         self.normal = (0.0, 0.0)
+        self._robot = robot
 
     def normal_array(self) -> np.ndarray:
         if self.normal == (0.0, 0.0):
@@ -369,9 +372,9 @@ class _ContactLog:
         except BaseException as err:  # cffi would swallow it
             self.error = self.error or err
 
-    def finish_step(self, robot: pymunk.Body) -> None:
-        """Read the contacts held at the end of the step (there are none unless one began)."""
-        if not self.touched:
+    def read_held(self) -> None:
+        """Read the contacts the robot holds now (there are none unless one began)."""
+        if not self.touched or self._robot is None:
             return
         strongest = -1.0
 
@@ -387,7 +390,7 @@ class _ContactLog:
             except BaseException as err:  # cffi would swallow it
                 self.error = self.error or err
 
-        robot.each_arbiter(visit)
+        self._robot.each_arbiter(visit)
 
 
 _NO_NORMAL = np.zeros(2)
