@@ -92,6 +92,8 @@ _RANGES: dict[str, dict[str, _Range]] = {
     },
 }
 #: ``max_step_travel / max_substep_motion`` bounds the substeps of one step.
+#: ``max_substep_motion + collision_slop`` may be at most this share of the thinnest body.
+_THICKNESS_SHARE = 0.25
 _MAX_TRAVEL_RATIO = 100_000
 
 
@@ -252,15 +254,15 @@ class WorldConfig:
     - ``dt``: control period in [0.0001, 10] s; ``substeps``: physics steps per control step,
       an integer in [1, 10000] (at least; more are used when a command moves fast, so that no
       point of the robot moves more than ``max_substep_motion`` per substep);
-      ``max_substep_motion`` in [0.0001, 10] m, below ``wall_thickness`` and below the
-      thickness of the robot and of every obstacle (a box's smaller side, a circle's
-      diameter);
+      ``max_substep_motion`` in [0.0001, 10] m; ``max_substep_motion + collision_slop`` at
+      most ¼ of the thinnest body: the walls (if built), the robot and every obstacle (a
+      box's smaller side, a circle's diameter);
       ``solver_iterations``: an integer in [1, 10000].
     - ``max_step_travel`` in [1e-06, 100] m: the most any point of the robot may travel along
       a command's path in one step (the arc of a world-frame rotation, not only the delta's
       translation); ``max_step_travel / max_substep_motion`` must be ≤ 100000, as it bounds
       the substeps of one step.
-    - ``collision_slop``: allowed overlap in [1e-06, 1] m, below ``wall_thickness``.
+    - ``collision_slop``: allowed overlap in [1e-06, 1] m (see ``max_substep_motion``).
     - ``max_delta_translation`` in [1e-06, 1000] m and ``max_delta_rotation`` in [1e-06, π]
       rad: the largest delta one step accepts.
     - ``skip_free_steps``: a step that provably touches nothing (no shape within its reach,
@@ -303,21 +305,22 @@ class WorldConfig:
         landmarks = tuple(_pair("config", f"landmarks[{i}]", p, coordinate)
                           for i, p in enumerate(self.landmarks))
         object.__setattr__(self, "landmarks", landmarks)
-        for key in ("collision_slop", "max_substep_motion"):
-            if not getattr(self, key) < self.wall_thickness:
-                raise _BadValue("config", key, f"({getattr(self, key)} m) must be below "
-                                f"config.wall_thickness ({self.wall_thickness} m), or the "
-                                "robot could pass through a wall")
-        # Contacts are only found once shapes overlap: a body thinner than one substep's
-        # motion could be passed through between two substeps.
-        thin = [("robot", min(self.robot.length, self.robot.width))] + [
-            (f"obstacles[{i}]", min(o.size) if o.shape == "box" else 2.0 * o.radius)
-            for i, o in enumerate(self.obstacles)]
-        for key, thickness in thin:
-            if not self.max_substep_motion < thickness:
-                raise _BadValue("config", "max_substep_motion", (
-                    f"({self.max_substep_motion} m) must be below the thickness of "
-                    f"config.{key} ({thickness:g} m), or the robot could pass through it"))
+        # Contacts are only found once shapes overlap, by up to one substep's motion past
+        # the slop the solver leaves; pushed out along the shallower side, an overlap past
+        # half a body's thickness would come out on the far side.
+        thin = [("robot", min(self.robot.length, self.robot.width))]
+        thin += [(f"obstacles[{i}]", min(o.size) if o.shape == "box" else 2.0 * o.radius)
+                 for i, o in enumerate(self.obstacles)]
+        if self.walls:
+            thin.append(("wall_thickness", self.wall_thickness))
+        key, thickness = min(thin, key=lambda kt: kt[1])
+        depth = self.max_substep_motion + self.collision_slop
+        if not depth <= _THICKNESS_SHARE * thickness:
+            raise _BadValue("config", "max_substep_motion", (
+                f"+ config.collision_slop ({self.max_substep_motion:g} m + "
+                f"{self.collision_slop:g} m) must be at most {_THICKNESS_SHARE:g} × the "
+                f"thinnest body, config.{key} ({thickness:g} m), or the robot could pass "
+                "through it"))
         ratio = self.max_step_travel / self.max_substep_motion
         if ratio > _MAX_TRAVEL_RATIO:
             raise _BadValue("config", "max_step_travel", (

@@ -172,14 +172,18 @@ FLOAT_RANGES: list[tuple[str, str, float, float, str, dict[str, Any]]] = [
     ("config", "landmarks[0][1]", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("config", "dt", 1e-4, 10.0, "[0.0001, 10] s", {}),
     ("config", "max_substep_motion", 1e-4, 10.0, "[0.0001, 10] m",
-     {"wall_thickness": 1e3, "robot": {"length": 20.0, "width": 20.0}, "obstacles": [],
+     {"wall_thickness": 1e3, "robot": {"length": 50.0, "width": 50.0}, "obstacles": [],
       "arena": [100.0, 100.0]}),
     ("config", "max_step_travel", 1e-6, 100.0, "[1e-06, 100] m", {}),
-    ("config", "collision_slop", 1e-6, 1.0, "[1e-06, 1] m", {"wall_thickness": 1e3}),
+    ("config", "collision_slop", 1e-6, 1.0, "[1e-06, 1] m",
+     {"wall_thickness": 1e3, "robot": {"length": 50.0, "width": 50.0}, "obstacles": [],
+      "arena": [100.0, 100.0]}),
     ("config", "max_delta_translation", 1e-6, 1e3, "[1e-06, 1000] m", {}),
     ("config", "max_delta_rotation", 1e-6, math.pi, "[1e-06, π] rad", {}),
-    ("robot", "length", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
-    ("robot", "width", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
+    ("robot", "length", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4,
+     "collision_slop": 1e-6}),
+    ("robot", "width", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4,
+     "collision_slop": 1e-6}),
     ("robot", "mass", 1e-3, 1e4, "[0.001, 10000] kg", {}),
     ("robot", "friction", 0.0, 10.0, "[0, 10]", {}),
     ("camera", "x", -1e4, 1e4, "[-10000, 10000] m", {}),
@@ -190,9 +194,12 @@ FLOAT_RANGES: list[tuple[str, str, float, float, str, dict[str, Any]]] = [
     ("obstacle", "x", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("obstacle", "y", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("obstacle", "theta", -1e3, 1e3, "[-1000, 1000] rad", {}),
-    ("obstacle", "size[0]", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
-    ("obstacle", "size[1]", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
-    ("obstacle", "radius", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4}),
+    ("obstacle", "size[0]", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4,
+     "collision_slop": 1e-6}),
+    ("obstacle", "size[1]", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4,
+     "collision_slop": 1e-6}),
+    ("obstacle", "radius", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4,
+     "collision_slop": 1e-6}),
     ("obstacle", "mass", 1e-3, 1e4, "[0.001, 10000] kg", {}),
     ("obstacle", "friction", 0.0, 10.0, "[0, 10]", {}),
     ("obstacle", "ground_friction", 0.0, 10.0, "[0, 10]", {}),
@@ -329,12 +336,13 @@ def test_at_most_10000_obstacles_and_landmarks(name: str) -> None:
 
 
 @pytest.mark.parametrize(("text", "message"), [
-    ("collision_slop = 0.1", r"^config\.collision_slop \(0\.1 m\) must be below "
-                             r"config\.wall_thickness \(0\.1 m\)"),
-    ("collision_slop = 0.2", r"^config\.collision_slop \(0\.2 m\) must be below "
-                             r"config\.wall_thickness"),
-    ("max_substep_motion = 0.1", r"^config\.max_substep_motion \(0\.1 m\) must be below "
-                                 r"config\.wall_thickness \(0\.1 m\), or the robot could"),
+    ("collision_slop = 0.1", r"^config\.max_substep_motion \+ config\.collision_slop \(0\.01 m "
+                             r"\+ 0\.1 m\) must be at most 0\.25 × the thinnest body, "
+                             r"config\.wall_thickness \(0\.1 m\), or the robot could pass"),
+    ("max_substep_motion = 0.1", r"^config\.max_substep_motion \+ config\.collision_slop "
+                                 r"\(0\.1 m \+ 0\.001 m\) must be at most 0\.25 ×"),
+    ("max_substep_motion = 0.06\nwalls = false",  # no walls: the robot (0.2 m) is the thinnest
+     r"0\.25 × the thinnest body, config\.robot \(0\.2 m\)"),
     ("max_substep_motion = 1e-9", r"^config\.max_substep_motion must be in \[0\.0001, 10\] m, "
                                   r"got 1e-09$"),
 ])
@@ -344,9 +352,13 @@ def test_resolution_bounds(text: str, message: str) -> None:
 
 
 def test_resolution_bounds_just_inside() -> None:
-    below = math.nextafter(0.1, 0.0)
-    cfg = WorldConfig(collision_slop=below, max_substep_motion=below)
-    assert cfg.collision_slop == below and cfg.max_substep_motion == below
+    """Substep motion plus slop: exactly a quarter of the 0.1 m wall is legal, past it not."""
+    cfg = WorldConfig(collision_slop=0.005, max_substep_motion=0.02)
+    assert cfg.collision_slop + cfg.max_substep_motion == 0.025
+    with pytest.raises(ValueError, match="thinnest body"):
+        WorldConfig(collision_slop=0.005, max_substep_motion=math.nextafter(0.02, 1.0))
+    # without walls the robot's 0.2 m width (and the 0.3 m obstacles) bound it
+    assert WorldConfig(walls=False, max_substep_motion=0.049).max_substep_motion == 0.049
 
 
 def test_step_travel_over_substep_motion_is_at_most_100000() -> None:
@@ -495,16 +507,18 @@ def random_legal(rng: np.random.Generator) -> dict[str, Any]:
     ]
     robot = {"length": length(), "width": length(), "mass": mass(), "friction": friction()}
     # a substep moves less than the thinnest thing it could pass through
-    thinnest = min([wall, robot["length"], robot["width"]]
+    walls = bool(rng.integers(2))
+    thinnest = min([robot["length"], robot["width"]] + [wall] * walls
                    + [min(o["size"]) if o["shape"] == "box" else 2 * o["radius"]
                       for o in obstacles])
-    motion = _loguniform(rng, 1e-4, min(10.0, 0.999 * max(thinnest, 1.01e-4)))
-    if motion >= thinnest:  # nothing that thin is legal with any motion: thicken it
-        robot["length"] = robot["width"] = wall = 1.0
+    if 0.25 * thinnest < 1.01e-4:  # nothing that thin is legal with any motion: thicken it
+        robot["length"] = robot["width"] = wall = thinnest = 1.0
         obstacles = []
+    motion = _loguniform(rng, 1e-4, min(10.0, 0.2 * thinnest))
+    slop = _loguniform(rng, 1e-6, min(1.0, 0.25 * thinnest - motion))
     return {
         "arena": [_loguniform(rng, 1e-3, 1e4), _loguniform(rng, 1e-3, 1e4)],
-        "walls": bool(rng.integers(2)),
+        "walls": walls,
         "wall_thickness": wall,
         "obstacles": obstacles,
         "robot": robot,
@@ -516,7 +530,7 @@ def random_legal(rng: np.random.Generator) -> dict[str, Any]:
         "substeps": int(rng.integers(1, 10_001)),
         "max_substep_motion": motion,
         "max_step_travel": _loguniform(rng, 1e-6, min(100.0, 100_000 * motion)),
-        "collision_slop": _loguniform(rng, 1e-6, min(1.0, 0.999 * wall)),
+        "collision_slop": slop,
         "max_delta_translation": _loguniform(rng, 1e-6, 1e3),
         "max_delta_rotation": float(rng.uniform(1e-6, math.pi)),
         "solver_iterations": int(rng.integers(1, 10_001)),
@@ -664,15 +678,17 @@ def lookup_data(data: dict[str, Any], table: str, key: str) -> Any:
 
 
 @pytest.mark.parametrize(("changes", "what"), [
-    ({"robot": RobotConfig(width=0.01)}, r"config\.robot \(0\.01 m\)"),
-    ({"obstacles": (Obstacle("box", 1.0, 1.0, size=(0.5, 0.009)),)},
-     r"config\.obstacles\[0\] \(0\.009 m\)"),
-    ({"obstacles": (Obstacle("circle", 1.0, 1.0, radius=0.005),)},
-     r"config\.obstacles\[0\] \(0\.01 m\)"),
+    ({"robot": RobotConfig(width=0.04)}, r"config\.robot \(0\.04 m\)"),
+    ({"obstacles": (Obstacle("box", 1.0, 1.0, size=(0.5, 0.03)),)},
+     r"config\.obstacles\[0\] \(0\.03 m\)"),
+    ({"obstacles": (Obstacle("circle", 1.0, 1.0, radius=0.02),)},
+     r"config\.obstacles\[0\] \(0\.04 m\)"),
 ])
 def test_a_substep_moves_less_than_the_thinnest_body(changes: dict[str, Any], what: str) -> None:
-    """Contacts are found only once shapes overlap: a 1 cm substep could jump a 9 mm post."""
-    with pytest.raises(ValueError, match=r"^config\.max_substep_motion \(0\.01 m\) must be "
-                                         rf"below the thickness of {what}"):
+    """Contacts are found only once shapes overlap: a 1 cm substep (+ 1 mm slop) could sink
+    a quarter into a 4 cm post and be pushed out of its far side."""
+    with pytest.raises(ValueError, match=r"^config\.max_substep_motion \+ config\.collision_slop "
+                                         rf"\(0\.01 m \+ 0\.001 m\) must be at most 0\.25 × "
+                                         rf"the thinnest body, {what}"):
         WorldConfig(**{"obstacles": (), **changes})
     WorldConfig(**{"obstacles": (), **changes}, max_substep_motion=0.004)  # finer: fine
