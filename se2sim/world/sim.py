@@ -36,6 +36,7 @@ Time per control step is exactly ``config.dt``, split into ``n + 3`` equal subst
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from typing import Any, NamedTuple, Protocol, cast
 
@@ -260,22 +261,27 @@ class World:
         if self._obstacles_at_rest is None:
             self._obstacles_at_rest = self._scene.stop_creeping_obstacles()
         angle0 = self._angle
-        if (cfg.skip_free_steps and self._obstacles_at_rest and self._scene.nothing_within(
-                start, travel + self._radius + cfg.max_substep_motion)):
-            # Proven contact-free: the physics would end on `commanded` too. The snapped
-            # angle depends on the start angle only, so a skipped and a simulated free
-            # step leave the robot body in the same state (placed when next needed).
-            self._angle = angle0 + _wrap(commanded.theta - angle0)
-            self._robot_placed = False
-            self._pose = commanded
-            substeps = 0
-            snap_error = 0.0
-            contact.clear()
-        else:
-            substeps = self._simulate(displacement, turn, travel)
-            snap_error = self._land(commanded, end, angle0)
-        self.step_count += 1
-        self.time = self.step_count * cfg.dt
+        try:  # from here on the world changes: a step cut short leaves it broken
+            if (cfg.skip_free_steps and self._obstacles_at_rest and self._scene.nothing_within(
+                    start, travel + self._radius + cfg.max_substep_motion)):
+                # Proven contact-free: the physics would end on `commanded` too. The
+                # snapped angle depends on the start angle only, so a skipped and a
+                # simulated free step leave the robot body in the same state (placed when
+                # next needed).
+                self._angle = angle0 + _wrap(commanded.theta - angle0)
+                self._robot_placed = False
+                self._pose = commanded
+                substeps = 0
+                snap_error = 0.0
+                contact.clear()
+            else:
+                substeps = self._simulate(displacement, turn, travel)
+                snap_error = self._land(commanded, end, angle0)
+            self.step_count += 1
+            self.time = self.step_count * cfg.dt
+        except BaseException as err:  # Ctrl-C, or an error raised inside a pymunk callback
+            self._broken = f"{type(err).__name__} during step {self.step_count + 1}"
+            raise
         result = StepResult(Command._trusted(delta, frame, target), self._pose, commanded,
                             contact.touched, contact.normal_array(), contact.impulse,
                             self._obstacle_poses, substeps, snap_error, self.step_count,
@@ -319,16 +325,18 @@ class World:
         x, y = self._pose.x, self._pose.y
         contact = self._contact
         contact.clear(scene.robot)
+        # cffi prints and swallows what a callback raises (pymunk's trampolines, ours):
+        # catch it as unraisable, and raise it once the physics has returned.
+        unraisable_hook = sys.unraisablehook
+        sys.unraisablehook = contact.on_unraisable
         try:
             scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
                             travel, cfg.collision_slop, self._radius, contact.read_held)
-            if contact.error is not None:
-                raise contact.error
-        except BaseException as err:  # Ctrl-C, or an error a pymunk callback raised
-            contact.error = None
-            self._broken = f"{type(err).__name__} during the physics of step " \
-                           f"{self.step_count + 1}"
-            raise
+        finally:
+            sys.unraisablehook = unraisable_hook
+        if contact.error is not None:
+            error, contact.error = contact.error, None
+            raise error
         if scene.movable:
             self._obstacle_poses = scene.obstacle_poses()
             self._obstacles_at_rest = scene.stop_creeping_obstacles()
@@ -345,7 +353,8 @@ class _ContactLog:
     Both run from a handler registered for the robot's collision type, and pymunk hands
     such a handler (and ``each_arbiter`` of the robot) arbiters with the robot first: the
     normal points from the robot into what it touches. An exception inside a callback
-    (which cffi would print and swallow) is kept in ``error`` for the world to raise."""
+    (which cffi would print and swallow) reaches ``on_unraisable`` and is kept in
+    ``error`` for the world to raise."""
 
     def __init__(self) -> None:
         self.error: BaseException | None = None
@@ -365,12 +374,13 @@ class _ContactLog:
         return np.array(self.normal)
 
     def on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        try:
-            self.touched = True
-            n = arbiter.normal
-            self.normal = (n.x, n.y)
-        except BaseException as err:  # cffi would swallow it
-            self.error = self.error or err
+        self.touched = True
+        n = arbiter.normal
+        self.normal = (n.x, n.y)
+
+    def on_unraisable(self, unraisable: Any) -> None:
+        """``sys.unraisablehook`` during the physics: keep the first exception."""
+        self.error = self.error or unraisable.exc_value
 
     def read_held(self) -> None:
         """Read the contacts the robot holds now (there are none unless one began)."""
@@ -380,15 +390,12 @@ class _ContactLog:
 
         def visit(arbiter: pymunk.Arbiter) -> None:
             nonlocal strongest
-            try:
-                j = arbiter.total_impulse.length
-                self.impulse += j
-                if j > strongest:
-                    strongest = j
-                    n = arbiter.normal
-                    self.normal = (n.x, n.y)
-            except BaseException as err:  # cffi would swallow it
-                self.error = self.error or err
+            j = arbiter.total_impulse.length
+            self.impulse += j
+            if j > strongest:
+                strongest = j
+                n = arbiter.normal
+                self.normal = (n.x, n.y)
 
         self._robot.each_arbiter(visit)
 

@@ -234,9 +234,45 @@ def test_an_error_inside_a_pymunk_callback_surfaces(monkeypatch: pytest.MonkeyPa
         world.step(SE2.trans_x(0.3))  # into the east wall: the contact's begin runs
     assert world.step_count == 0
     monkeypatch.undo()
-    with pytest.raises(RuntimeError, match=r"abandoned \(Boom during the physics of step 1\)"):
+    with pytest.raises(RuntimeError, match=r"abandoned \(Boom during step 1\)"):
         world.step(SE2.trans_x(0.01))
     world.reset(SE2.identity())
+    assert world.step(SE2.trans_x(0.1)).pose.x == 0.1
+
+
+def test_an_error_in_pymunks_own_trampoline_surfaces(monkeypatch: pytest.MonkeyPatch) -> None:
+    """pymunk builds an ``Arbiter`` before it calls the world's callback; an error there is
+    as swallowed by cffi as one in the world's own code, and surfaces all the same."""
+    import pymunk
+
+    world = World(WorldConfig(obstacles=()), start=SE2.from_xytheta(1.7, 0.0, 0.0))
+
+    def broken_init(self: Any, *args: Any) -> None:
+        raise Boom("in pymunk's trampoline")
+
+    monkeypatch.setattr(pymunk.arbiter.Arbiter, "__init__", broken_init)
+    with pytest.raises(Boom, match="trampoline"):
+        world.step(SE2.trans_x(0.3))  # into the east wall
+
+
+@pytest.mark.parametrize("where", ["obstacle_poses", "robot_state", "place_robot"])
+def test_an_interrupt_after_the_physics_leaves_the_world_clearly_broken(
+        monkeypatch: pytest.MonkeyPatch, where: str) -> None:
+    """Ctrl-C can land in the bookkeeping after ``Space.step`` too: the world must not go
+    on from a half-written state."""
+    world = World(WorldConfig(skip_free_steps=False))
+    scene_type = type(world._scene)
+
+    def interrupted(*args: Any, **kwargs: Any) -> Any:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(scene_type, where, interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        world.step(SE2.trans_x(0.1))
+    monkeypatch.undo()
+    with pytest.raises(RuntimeError, match=r"abandoned \(KeyboardInterrupt during step 1\)"):
+        world.step(SE2.trans_x(0.1))
+    world.reset()
     assert world.step(SE2.trans_x(0.1)).pose.x == 0.1
 
 
@@ -259,7 +295,7 @@ def test_ctrl_c_interrupts_a_long_step_and_reset_recovers() -> None:
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
-    with pytest.raises(RuntimeError, match="KeyboardInterrupt during the physics"):
+    with pytest.raises(RuntimeError, match="KeyboardInterrupt during step"):
         world.step(SE2.trans_x(0.1))
     start = SE2.from_xytheta(0.2, 0.3, 0.1)
     world.reset(start)
