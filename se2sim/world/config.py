@@ -94,6 +94,8 @@ _RANGES: dict[str, dict[str, _Range]] = {
 #: ``max_step_travel / max_substep_motion`` bounds the substeps of one step.
 #: ``max_substep_motion + collision_slop`` may be at most this share of the thinnest body.
 _THICKNESS_SHARE = 0.25
+#: A movable obstacle's mass is within this factor of the robot's, either way.
+_MAX_MASS_RATIO = 100.0
 _MAX_TRAVEL_RATIO = 100_000
 
 
@@ -248,7 +250,8 @@ class WorldConfig:
 
     - ``arena``: width × height [m] inside the walls, centred on the origin, each in
       [0.001, 10000] m; ``walls``: build them; ``wall_thickness`` in [0.001, 1000] m.
-    - ``obstacles``: at most 10000 ``Obstacle`` values; ``robot``: a ``RobotConfig``;
+    - ``obstacles``: at most 10000 ``Obstacle`` values, each movable one's mass within 100×
+      of the robot's either way; ``robot``: a ``RobotConfig``;
       ``camera``: a ``CameraConfig``; ``landmarks``: at most 10000 ``(x, y)`` points, each
       coordinate in [-10000, 10000] m.
     - ``dt``: control period in [0.0001, 10] s; ``substeps``: physics steps per control step,
@@ -321,6 +324,13 @@ class WorldConfig:
                 f"{self.collision_slop:g} m) must be at most {_THICKNESS_SHARE:g} × the "
                 f"thinnest body, config.{key} ({thickness:g} m), or the robot could pass "
                 "through it"))
+        for i, o in enumerate(self.obstacles):  # the solver's reach: see _MAX_MASS_RATIO
+            m, r = o.mass, self.robot.mass
+            if o.movable and (m > _MAX_MASS_RATIO * r or r > _MAX_MASS_RATIO * m):
+                raise _BadValue("config", f"obstacles[{i}].mass", (
+                    f"({o.mass:g} kg) must be within {_MAX_MASS_RATIO:g}× of config.robot.mass "
+                    f"({self.robot.mass:g} kg) either way: pymunk cannot hold a much lighter "
+                    "body squeezed against a wall"))
         ratio = self.max_step_travel / self.max_substep_motion
         if ratio > _MAX_TRAVEL_RATIO:
             raise _BadValue("config", "max_step_travel", (

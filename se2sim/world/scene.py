@@ -24,9 +24,14 @@ MOVABLE_TYPE = 3
 GRAVITY = 9.81  # [m/s²], only for the obstacles' Coulomb friction against the floor
 
 CollisionCallback = Callable[[pymunk.Arbiter, pymunk.Space, Any], None]
-ROBOT_CATEGORY = 0b1  # the robot's shape-filter category; every other shape has all bits
-_NOT_ROBOT = ffi.new("cpShapeFilter *", (0, pymunk.ShapeFilter.ALL_CATEGORIES(),
-                                         pymunk.ShapeFilter.ALL_MASKS() & ~ROBOT_CATEGORY))[0]
+# Shape-filter categories (for queries only; everything collides with everything): the
+# robot, the movable obstacles, and the fixed shapes with all the other bits.
+ROBOT_CATEGORY = 0b01
+MOVABLE_CATEGORY = 0b10
+FIXED_CATEGORIES = pymunk.ShapeFilter.ALL_CATEGORIES() & ~(ROBOT_CATEGORY | MOVABLE_CATEGORY)
+_ALL = pymunk.ShapeFilter.ALL_MASKS()
+_NOT_ROBOT = ffi.new("cpShapeFilter *", (0, _ALL, _ALL & ~ROBOT_CATEGORY))[0]
+_MOVABLE = ffi.new("cpShapeFilter *", (0, _ALL, MOVABLE_CATEGORY))[0]
 
 
 class Scene:
@@ -65,6 +70,7 @@ class Scene:
         shape.friction = friction
         shape.elasticity = 0.0
         shape.collision_type = STATIC_TYPE
+        shape.filter = pymunk.ShapeFilter(categories=FIXED_CATEGORIES)
         self.labels[shape] = label
         self.space.add(shape)
 
@@ -109,6 +115,7 @@ class Scene:
             shape.friction = ob.friction
             shape.elasticity = 0.0
             shape.collision_type = MOVABLE_TYPE
+            shape.filter = pymunk.ShapeFilter(categories=MOVABLE_CATEGORY)
             self.labels[shape] = label
             self.space.add(body, shape, *self._floor_friction(body, ob.ground_friction))
             self.movable.append((body, ob))
@@ -158,6 +165,10 @@ class Scene:
         lib.cpBodySetAngularVelocity(robot, 0.0)
         lib.cpSpaceReindexShapesForBody(self._space, robot)
 
+    def set_iterations(self, iterations: int) -> None:
+        """The solver's iterations per substep from now on."""
+        lib.cpSpaceSetIterations(self._space, iterations)
+
     def robot_state(self) -> tuple[float, float, float]:
         """The robot's ``(x, y, angle)`` [m, m, rad] as pymunk has it (angle unwrapped)."""
         p = lib.cpBodyGetPosition(self._robot)
@@ -167,6 +178,11 @@ class Scene:
         """Whether no shape but the robot's comes within ``distance`` [m] of ``point``."""
         return lib.cpSpacePointQueryNearest(self._space, (point.real, point.imag), distance,
                                             _NOT_ROBOT, ffi.NULL) == ffi.NULL
+
+    def movable_within(self, point: complex, distance: float) -> bool:
+        """Whether a movable obstacle comes within ``distance`` [m] of ``point``."""
+        return lib.cpSpacePointQueryNearest(self._space, (point.real, point.imag), distance,
+                                            _MOVABLE, ffi.NULL) != ffi.NULL
 
     def obstacle_speed(self) -> float:
         """The fastest any point of a movable obstacle moves now [m/s]."""

@@ -51,6 +51,7 @@ from se2sim.world.drive import path_travel
 from se2sim.world.scene import Scene
 
 SETTLE_SUBSTEPS = 3  # substeps ending each step: land the robot, push out its overlaps
+SQUEEZE_ITERATIONS = 40  # the fewest solver iterations of a step that may push an obstacle
 UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected back
 #: How this world resolves contacts, stored in every recording (``se2sim.schema``): bump it
 #: with any change to the drive, the scene or the solver settings that moves a contact
@@ -322,6 +323,14 @@ class World:
             n = max(n, math.ceil(scene.obstacle_speed() * cfg.dt / cfg.max_substep_motion))
         n = min(n, self._max_substeps)
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
+        # A light obstacle squeezed between the robot and a wall is where sequential
+        # impulses converge slowest: twice the iterations, and at least SQUEEZE_ITERATIONS,
+        # when the robot may touch one.
+        start = cast(complex, self._pose._trans)
+        squeeze = bool(scene.movable) and scene.movable_within(
+            start, travel + self._radius + cfg.max_substep_motion)
+        scene.set_iterations(max(2 * cfg.solver_iterations, SQUEEZE_ITERATIONS) if squeeze
+                             else cfg.solver_iterations)
         x, y = self._pose.x, self._pose.y
         contact = self._contact
         contact.clear(scene.robot)

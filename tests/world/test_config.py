@@ -184,7 +184,7 @@ FLOAT_RANGES: list[tuple[str, str, float, float, str, dict[str, Any]]] = [
      "collision_slop": 1e-6}),
     ("robot", "width", 1e-3, 1e3, "[0.001, 1000] m", {"max_substep_motion": 1e-4,
      "collision_slop": 1e-6}),
-    ("robot", "mass", 1e-3, 1e4, "[0.001, 10000] kg", {}),
+    ("robot", "mass", 1e-3, 1e4, "[0.001, 10000] kg", {"obstacles": []}),
     ("robot", "friction", 0.0, 10.0, "[0, 10]", {}),
     ("camera", "x", -1e4, 1e4, "[-10000, 10000] m", {}),
     ("camera", "y", -1e4, 1e4, "[-10000, 10000] m", {}),
@@ -506,6 +506,9 @@ def random_legal(rng: np.random.Generator) -> dict[str, Any]:
         for _ in range(rng.integers(0, 4))
     ]
     robot = {"length": length(), "width": length(), "mass": mass(), "friction": friction()}
+    for o in obstacles:  # a movable obstacle's mass within 100× of the robot's
+        if o["movable"]:
+            o["mass"] = float(np.clip(o["mass"], robot["mass"] / 99.99, robot["mass"] * 99.99))
     # a substep moves less than the thinnest thing it could pass through
     walls = bool(rng.integers(2))
     thinnest = min([robot["length"], robot["width"]] + [wall] * walls
@@ -692,3 +695,23 @@ def test_a_substep_moves_less_than_the_thinnest_body(changes: dict[str, Any], wh
                                          rf"the thinnest body, {what}"):
         WorldConfig(**{"obstacles": (), **changes})
     WorldConfig(**{"obstacles": (), **changes}, max_substep_motion=0.004)  # finer: fine
+
+
+@pytest.mark.parametrize(("robot_mass", "mass", "ok"), [
+    (5.0, 0.05, True), (5.0, 500.0, True), (5.0, 0.0499, False), (5.0, 500.1, False),
+    (1e-3, 1e-3, True), (1e4, 1.0, False),
+])
+def test_movable_masses_within_100x_of_the_robots(robot_mass: float, mass: float,
+                                                  ok: bool) -> None:
+    """pymunk's solver cannot hold a body 100× lighter than the robot squeezed in a corner
+    (the red team pushed a 1 g disc out through two walls); fixed obstacles have no mass."""
+    make = lambda movable: WorldConfig(  # noqa: E731
+        robot=RobotConfig(mass=robot_mass),
+        obstacles=(Obstacle("circle", 1.0, 1.0, movable=movable, mass=mass),))
+    make(False)
+    if ok:
+        make(True)
+    else:
+        with pytest.raises(ValueError, match=r"^config\.obstacles\[0\]\.mass \(.* kg\) must be "
+                                             r"within 100× of config\.robot\.mass"):
+            make(True)
