@@ -64,12 +64,14 @@ class Drive:
     persists between steps: each run starts the robot from rest at its current pose.
     """
 
-    def __init__(self, space: pymunk.Space, robot: pymunk.Body,
+    def __init__(self, space: pymunk.Space, robot: pymunk.Body, radius: float,
                  movable: list[pymunk.Body]) -> None:
-        """``movable``: the space's other dynamic bodies (pushed obstacles)."""
+        """``radius`` [m]: no point of the robot is farther from its origin; ``movable``: the
+        space's other dynamic bodies (pushed obstacles)."""
         self.space = space
         self.robot = robot
         self._movable = [body._body for body in movable]
+        self._radius = radius
         self._dynamic_shapes = [shape._shape for body in (robot, *movable)
                                 for shape in body.shapes]
         self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
@@ -86,13 +88,14 @@ class Drive:
         self._gear = self.gear._constraint
 
     def run(self, x: float, y: float, angle: float, displacement: complex, turn: float,
-            n: int, settle: int, h: float, travel: float, slop: float,
-            radius: float, read_contacts: Callable[[], None]) -> None:
+            n: int, settle: int, h: float, slop: float,
+            read_contacts: Callable[[], None], gentle: bool = False) -> None:
         """Drive the robot from rest at ``(x, y, angle)`` (pymunk's unwrapped angle) along
         the screw path (``displacement`` [m], ``turn`` [rad]) in ``n`` substeps of ``h``
-        [s], then ``settle`` substeps (at least 2) that land it on the end pose (or
+        [s], then ``settle`` substeps (at least 3) that land it on the end pose (or
         against what stops it) and push it out of overlaps. The robot is left at rest.
-        ``read_contacts`` is called after the last substep with the drive on.
+        ``read_contacts`` is called after the last substep with the drive on; ``gentle``:
+        the robot may push a movable obstacle in this step.
 
         The robot runs one substep behind the control body: pymunk moves bodies at the
         *start* of a substep with the velocity the previous one solved, so the first
@@ -100,21 +103,6 @@ class Drive:
         then moves along chord k in substep k + 1 (off it by the chords' turn, ~|c| ω / n,
         corrected in the next substep) and reaches the end in the first settle substep.
         """
-        mass, moment = self.robot.mass, self.robot.moment
-        # Caps. Speed: the chord's, plus taking back 2 × ``slop`` [m] of lag per substep:
-        # a contact is only found once shapes overlap, so whatever the robot gains on its
-        # path beyond the chord goes into a wall undetected; at rest (settling) that is at
-        # most 2 × slop. Force: enough for that speed change within one substep, half again
-        # to push what it touches. The gear turns as fast and always out-torques the
-        # pivot's lever on a contact, so a push into a corner contact cannot spin it.
-        v_cap = (travel / n + 2.0 * slop) / h
-        w_cap = (abs(turn) / n + 2.0 * slop / radius) / h
-        force = 1.5 * mass * v_cap / h
-        torque = max(1.5 * moment * w_cap / h, 2.0 * force * radius)
-        lib.cpConstraintSetMaxBias(self._pivot, v_cap)
-        lib.cpConstraintSetMaxForce(self._pivot, force)
-        lib.cpConstraintSetMaxBias(self._gear, w_cap)
-        lib.cpConstraintSetMaxForce(self._gear, torque)
         space, robot, control = self._space, self._robot, self._control
         self._forget_contacts()
         _set_velocity(robot, (0.0, 0.0))
@@ -126,42 +114,74 @@ class Drive:
         chord /= z
         lib.cpBodySetPosition(control, (x - chord.real, y - chord.imag))
         lib.cpBodySetAngle(control, angle - turn / n)
-        _set_angular_velocity(control, turn / (n * h))
+        spin = turn / (n * h)
+        _set_angular_velocity(control, spin)
         u = chord / h
+        # Caps, per phase: the speed change a phase needs within one substep, half again.
+        # A contact has no cap, so it always wins against the drive. Corrections take
+        # back at most ``2 × slop`` of lag per substep: a contact is only found once
+        # shapes overlap, so the robot sinks no deeper than that into one it has not met.
+        # Where the robot may push an obstacle (``gentle``), the drive follows the chords
+        # with only what their turn needs, plus ``slop`` of lag taken back per substep:
+        # the less it can push, the less it squeezes what lies between it and a wall (a
+        # light obstacle there is where pymunk's solver converges slowest), and a load
+        # slows it down.
+        speed, turning = abs(u), abs(spin)
+        radius = self._radius
+        fix, fix_turn = slop / h, slop / (radius * h)
+        self._caps(2.0 * fix, 2.0 * fix_turn, speed + 2.0 * fix, turning + 2.0 * fix_turn, h)
+        _set_velocity(control, (u.real, u.imag))
+        _space_step(space, h)  # start from rest
+        if gentle:
+            bend = 2.0 * speed * abs(z - 1.0) + fix  # the chords turn by z: so must the robot
+            self._caps(bend, fix_turn, bend, fix_turn, h)
+        else:  # catch up on a lag (a contact held it back) as fast as the path moves
+            catch_up = speed + turning * radius + 2.0 * fix
+            self._caps(catch_up, turning + 2.0 * fix_turn, catch_up, turning + 2.0 * fix_turn, h)
         if z == 1.0:
-            _set_velocity(control, (u.real, u.imag))
-            for _ in range(n):
+            for _ in range(n - 1):
                 _space_step(space, h)
         else:
-            for _ in range(n):
+            for _ in range(n - 1):
+                u *= z
                 _set_velocity(control, (u.real, u.imag))
                 _space_step(space, h)
-                u *= z
         # Settle. Substep 1: the robot moves along the last chord (pymunk integrates what
         # the previous substep solved), onto the end pose or into what stops it, and the
-        # drive, holding the end pose, solves the last correction: at most 2 × slop, as
-        # a contact not yet touched gets no say in it. Substep 2: the drive off, the robot
-        # moves by that correction. Every later one starts the robot at rest, so that only
-        # the solver's push-out of overlaps moves it. The joints end with no accumulated
-        # impulse, which pymunk would otherwise warm-start the next step with, scaled by
-        # the ratio of substep lengths (and not clamped against that step's caps).
+        # drive brakes it to rest. Then the drive holds the end pose, correcting what the
+        # chords' turn left (~|c| ω / n); the last substep, with the drive off, integrates
+        # that correction. The joints end with no accumulated impulse, which pymunk would
+        # otherwise warm-start the next step with, scaled by the ratio of substep lengths
+        # (and not clamped against that step's caps). Last, the push-out of what still
+        # overlaps (``_come_to_rest``).
         end = complex(x, y) + displacement
         lib.cpBodySetPosition(control, (end.real, end.imag))
         lib.cpBodySetAngle(control, angle + turn)
         _set_velocity(control, (0.0, 0.0))
         _set_angular_velocity(control, 0.0)
-        lib.cpConstraintSetMaxBias(self._pivot, 2.0 * slop / h)
-        lib.cpConstraintSetMaxBias(self._gear, 2.0 * slop / radius / h)
+        self._caps(0.0, 0.0, speed + fix, turning + fix_turn, h)  # brake
         _space_step(space, h)
-        read_contacts()
-        lib.cpConstraintSetMaxForce(self._pivot, 0.0)
-        lib.cpConstraintSetMaxForce(self._gear, 0.0)
-        _space_step(space, h)
+        self._caps(fix, fix_turn, fix, fix_turn, h)  # hold
         for _ in range(settle - 2):
-            _set_velocity(robot, (0.0, 0.0))
-            _set_angular_velocity(robot, 0.0)
             _space_step(space, h)
+        read_contacts()
+        self._caps(0.0, 0.0, 0.0, 0.0, h)  # off
+        _space_step(space, h)
         self._come_to_rest(h)
+
+    def _caps(self, bias: float, bias_turn: float, speed_change: float, turn_change: float,
+              h: float) -> None:
+        """Cap the pivot's correction speed at ``bias`` [m/s] and its force at 1.5 × what
+        changes the robot's speed by ``speed_change`` [m/s] in one substep of ``h`` [s];
+        the same for the gear [rad/s], whose torque also always beats the pivot's lever
+        on a contact at the footprint's edge (so a push into a corner cannot spin it)."""
+        robot = self.robot
+        force = 1.5 * robot.mass * speed_change / h
+        torque = max(1.5 * robot.moment * turn_change / h, 2.0 * force * self._radius)
+        lib.cpConstraintSetMaxBias(self._pivot, bias)
+        lib.cpConstraintSetMaxForce(self._pivot, force)
+        lib.cpConstraintSetMaxBias(self._gear, bias_turn)
+        lib.cpConstraintSetMaxForce(self._gear, torque)
 
     def _forget_contacts(self) -> None:
         """Start the step's contacts afresh (taking each moving shape out of the space and

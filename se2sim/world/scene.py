@@ -49,7 +49,8 @@ class Scene:
         self._build_walls()
         self._build_obstacles()
         self.robot, self.robot_shape = self._build_robot()
-        self.drive = Drive(self.space, self.robot, [body for body, _ in self.movable])
+        self.drive = Drive(self.space, self.robot, config.robot.radius,
+                           [body for body, _ in self.movable])
         self.space.on_collision(ROBOT_TYPE, None, begin=on_robot_contact)
         self.space.step(0.0)  # runs pymunk's one-time body checks; a zero step moves nothing
         self._space = self.space._space

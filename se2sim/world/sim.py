@@ -340,7 +340,7 @@ class World:
         sys.unraisablehook = contact.on_unraisable
         try:
             scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
-                            travel, cfg.collision_slop, self._radius, contact.read_held)
+                            cfg.collision_slop, contact.read_held, squeeze)
         finally:
             sys.unraisablehook = unraisable_hook
         if contact.error is not None:
