@@ -16,9 +16,12 @@ trigonometry and no small-batch numpy. The farthest any point of the footprint (
 Per substep the control body's velocity is set to the chord velocity (one raw Chipmunk call)
 and ``cpSpaceStep`` runs: no Python inside the step. The pivot joint (position) and the
 gear joint (heading) join the control body to the robot with full error correction per
-substep (``error_bias = 0``) and capped force: the drive can accelerate the robot along
-the path within one substep, but a contact, which has no cap, always wins against it —
-the solver, not Python, weighs the drive against walls and obstacles.
+substep (``error_bias = 0``) and a capped force, set per phase of the step (start from
+rest, follow, brake, hold, off) to what that phase needs: a contact, which has no cap,
+always wins against the drive — the solver, not Python, weighs the drive against walls
+and obstacles. Every step starts from rest with its contacts forgotten and ends at rest
+with no push-out left over and no impulse for pymunk to warm-start the next step with:
+both are scaled by the ratio of substep lengths, which differ from step to step.
 """
 
 from __future__ import annotations
