@@ -277,7 +277,7 @@ def test_schema_columns_decode_back_to_the_rows_bit_for_bit():
      "frame must be one of 'body', 'world', 'aligned', got 'globe'"),
     (lambda c: c.__setitem__("episode", np.zeros_like(c["episode"])),
      "episode 0: expected a start row followed by command rows"),
-    (lambda c: c.__setitem__("cos", 2.0 * c["cos"]), "not a unit complex"),
+    (lambda c: c.__setitem__("cos", 2.0 * c["cos"]), "off the unit circle"),
 ])
 def test_schema_refuses_columns_that_are_not_episodes_in_one_line(broken, words):
     columns = schema.encode_steps(**step_rows((4, 6)))

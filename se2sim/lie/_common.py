@@ -26,6 +26,21 @@ Scalar = complex | np.ndarray  # a single element's part, or a batch of them
 FloatOrArray = Any  # a float for a single element, a float64 array of its shape for a batch
 
 
+UNIT_TOLERANCE = 1e-9  # how far from 1 the |rotation| of user data may be
+
+
+def check_unit(name: str, z: Scalar) -> None:
+    """``ValueError`` naming ``name`` unless every unit complex in ``z`` (a rotation: a
+    Python complex or an array) has ``||z| − 1| ≤ UNIT_TOLERANCE`` (NaN fails too)."""
+    if type(z) is complex:
+        error = abs(abs(z) - 1.0)
+    else:
+        error = float(np.max(np.abs(np.abs(z) - 1.0), initial=0.0))
+    if not error <= UNIT_TOLERANCE:
+        raise ValueError(f"{name} is off the unit circle: ||R| − 1| = {error:.1e} > "
+                         f"{UNIT_TOLERANCE:.0e} (use .normalized())")
+
+
 def as_float_array(name: str, value: Any) -> np.ndarray:
     """``value`` as a finite float64 array; ``ValueError`` naming ``name`` otherwise."""
     if value is None:

@@ -40,12 +40,9 @@ class SE2:
         """From parameters ``(..., 4)`` = ``(cos θ, sin θ, x, y)``; ``|(cos, sin)| = 1`` ± 1e-9."""
         p = c.as_float_array("params", params)
         c.check_shape("params", p, (4,))
-        norm_err = float(np.max(np.abs(np.hypot(p[..., 0], p[..., 1]) - 1.0), initial=0.0))
-        if norm_err > 1e-9:
-            raise ValueError(
-                f"params[..., :2] is not a unit complex: ||(c, s)| − 1| = {norm_err:.1e} > 1e-9"
-            )
-        self._rot = c.freeze(p[..., 0] + 1j * p[..., 1])
+        rot = c.freeze(p[..., 0] + 1j * p[..., 1])
+        c.check_unit("params[..., :2]", rot)
+        self._rot = rot
         self._trans = c.freeze(p[..., 2] + 1j * p[..., 3])
 
     @classmethod

@@ -27,12 +27,9 @@ class SO2:
         """From parameters ``(..., 2)`` = ``(cos θ, sin θ)``; their norm must be 1 within 1e-9."""
         p = c.as_float_array("params", params)
         c.check_shape("params", p, (2,))
-        norm_err = float(np.max(np.abs(np.hypot(p[..., 0], p[..., 1]) - 1.0), initial=0.0))
-        if norm_err > 1e-9:
-            raise ValueError(
-                f"params is not a unit complex: ||(c, s)| − 1| = {norm_err:.1e} > 1e-9"
-            )
-        self._z = c.freeze(p[..., 0] + 1j * p[..., 1])
+        z = c.freeze(p[..., 0] + 1j * p[..., 1])
+        c.check_unit("params", z)
+        self._z = z
 
     @classmethod
     def _make(cls, z: Any) -> SO2:

@@ -45,6 +45,7 @@ import pymunk
 
 from se2sim.camera import Observation
 from se2sim.lie import SE2
+from se2sim.lie._common import check_unit
 from se2sim.motion import Command, Frame, Target, target_pose
 from se2sim.world.config import WorldConfig
 from se2sim.world.drive import path_travel
@@ -415,8 +416,8 @@ _NO_NORMAL.flags.writeable = False
 
 def _check_single_pose(name: str, T: Any) -> tuple[complex, complex]:
     """``T``'s rotation and translation as complex numbers; ``ValueError`` naming ``name``
-    unless ``T`` is one finite ``SE2`` whose rotation is unit within 1e-9 (the boundary
-    check for user poses and commands)."""
+    unless ``T`` is one finite ``SE2`` whose rotation is unit within ``UNIT_TOLERANCE``
+    (the boundary check for user poses and commands)."""
     if not isinstance(T, SE2) or T.shape != ():
         what = f"an SE2 of shape {T.shape}" if isinstance(T, SE2) else type(T).__name__
         raise ValueError(f"{name} must be a single SE2 pose, got {what}")
@@ -424,10 +425,7 @@ def _check_single_pose(name: str, T: Any) -> tuple[complex, complex]:
     if not (math.isfinite(r.real) and math.isfinite(r.imag) and math.isfinite(t.real)
             and math.isfinite(t.imag)):
         raise ValueError(f"{name} must be finite, got {T}")
-    norm_error = abs(abs(r) - 1.0)
-    if norm_error > 1e-9:
-        raise ValueError(f"{name}'s rotation is not unit: ||R| − 1| = {norm_error:.1e} > 1e-9"
-                         " (use .normalized())")
+    check_unit(f"{name}'s rotation", r)
     return r, t
 
 

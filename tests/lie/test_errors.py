@@ -163,12 +163,12 @@ def test_so2_from_angle_rejects_non_finite(bad: float) -> None:
 
 
 def test_so2_params_must_be_unit() -> None:
-    with pytest.raises(ValueError, match=r"^params is not a unit complex: .*= 5\.0e-03 > 1e-9"):
+    with pytest.raises(ValueError, match=r"^params is off the unit circle: .*= 5\.0e-03 > 1e-09"):
         SO2([1.0, 0.1])
 
 
 def test_se2_params_must_be_unit() -> None:
-    with pytest.raises(ValueError, match=r"^params\[\.\.\., :2\] is not a unit complex"):
+    with pytest.raises(ValueError, match=r"^params\[\.\.\., :2\] is off the unit circle"):
         SE2([1.0, 0.1, 0.0, 0.0])
 
 

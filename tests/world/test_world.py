@@ -716,7 +716,8 @@ def test_a_non_rigid_delta_is_refused() -> None:
     d = SE2._make(complex(1.01, 0.0), 0j)  # |R| = 1.01: what unchecked drift would give
     assert math.hypot(d.x, d.y) < 0.5 and abs(d.theta) < 1.0  # yet within the limits
     world = World(FREE)
-    with pytest.raises(ValueError, match=r"rotation is not unit: \|\|R\| − 1\| = 1\.0e-02"):
+    with pytest.raises(ValueError, match=r"delta's rotation is off the unit circle: "
+                                         r"\|\|R\| − 1\| = 1\.0e-02"):
         world.step(d)
     assert world.step(SE2.trans_x(0.1)).pose.allclose(SE2.trans_x(0.1), atol=1e-15)
 
