@@ -49,21 +49,23 @@ resolution:
 - the same contacts: before each control step (outside the timed part) the robot and the
   movable obstacles are put where the world had them at that step's start (pose, and the
   obstacles' velocities, as they may be sliding), the robot and the control body get the
-  step's mean velocity ((commanded − start) / dt, and the angle's), and the drive joints
-  get the caps the world's drive computes for that step. The control body then moves in
-  a straight line at that velocity for the whole step (the world's runs the exact screw
-  path in ``n`` substeps and holds for the 2 settle ones), and the robot follows it into
-  whatever it meets. The printed contact fractions (world vs floor) show they meet about
-  the same contacts; the floor's reads a few points lower because it counts contact
-  points seen after a substep, while the world also counts a contact held over from the
-  end of the previous step that the robot then leaves.
+  step's mean velocity ((commanded − start) / dt, and the angle's), the drive joints get
+  about the caps the world's drive uses while following the path, and the solver the
+  iterations the world uses for that step (at least 40 where it may push an obstacle).
+  The control body then moves in a straight line at that velocity for the whole step
+  (the world's runs the exact screw path in ``n`` substeps and brakes and holds for the
+  3 settle ones), and the robot follows it into whatever it meets. The printed contact
+  fractions (world vs floor) show they meet about the same contacts; the floor's reads a
+  few points lower because it counts contact points seen after a substep, while the world
+  also counts a contact held over from the end of the previous step that the robot then
+  leaves.
 
 What the floor does **not** do, and the world does (all of it counted as the world's
 overhead): checking the command, the exact target, the path and its substep count, the
 skip test, the per-substep chord velocity of the control body (one raw
 ``cpBodySetVelocity`` per substep), taking the dynamic shapes out of the space and back
 at each step start (which drops pymunk's cached contacts, so the world rebuilds them
-every step while the floor keeps them), the settle substeps' changed joint caps, bringing
+every step while the floor keeps them), the joint caps changed per phase, bringing
 every body to rest at the step end (Python loops over the movable bodies), the ``begin``
 callback into Python and the one ``each_arbiter`` read per step, the snap to the target
 and the ``StepResult``. A second floor, ``floor, raw cpSpaceStep``, steps the same scene
@@ -119,6 +121,7 @@ import numpy as np
 from se2sim import SE2
 from se2sim.world import World, WorldConfig
 from se2sim.world.config import Obstacle
+from se2sim.world.sim import SQUEEZE_ITERATIONS
 
 GOAL_PHYSICS = 2.0  # (a) world / floor, physics every step
 GOAL_DEFAULT = 2.0  # (b) world / floor, default config
@@ -432,14 +435,20 @@ class Floor:
             body.velocity = (ovx, ovy)
             body.angular_velocity = ow
             self.space.reindex_shapes_for_body(body)
-        # the caps se2sim.world.drive.Drive.run sets for this step
+        # about the caps se2sim.world.drive.Drive.run sets while following the path, and
+        # the solver iterations the world uses for this step (more where it may push)
         mass, moment, radius = self.robot.mass, self.robot.moment, cfg.robot.radius
-        v_cap = (rec.travel / n + cfg.max_substep_motion) / h
-        w_cap = (abs(w * cfg.dt) / n + cfg.max_substep_motion / radius) / h
+        fix = cfg.collision_slop / h
+        v_cap = rec.travel / n / h + 2.0 * fix
+        w_cap = abs(w * cfg.dt) / n / h + 2.0 * fix / radius
         force = 1.5 * mass * v_cap / h
         self.pivot.max_bias, self.pivot.max_force = v_cap, force
         self.gear.max_bias = w_cap
         self.gear.max_force = max(1.5 * moment * w_cap / h, 2.0 * force * radius)
+        squeeze = bool(self.movable) and self.scene.movable_within(
+            complex(x, y), rec.travel + radius + cfg.max_substep_motion)
+        self.scene.set_iterations(max(2 * cfg.solver_iterations, SQUEEZE_ITERATIONS)
+                                  if squeeze else cfg.solver_iterations)
         return h
 
 

@@ -75,6 +75,7 @@ class Drive:
         self.robot = robot
         self._movable = [body._body for body in movable]
         self._radius = radius
+        self._mass, self._moment = robot.mass, robot.moment
         self._dynamic_shapes = [shape._shape for body in (robot, *movable)
                                 for shape in body.shapes]
         self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
@@ -178,9 +179,8 @@ class Drive:
         changes the robot's speed by ``speed_change`` [m/s] in one substep of ``h`` [s];
         the same for the gear [rad/s], whose torque also always beats the pivot's lever
         on a contact at the footprint's edge (so a push into a corner cannot spin it)."""
-        robot = self.robot
-        force = 1.5 * robot.mass * speed_change / h
-        torque = max(1.5 * robot.moment * turn_change / h, 2.0 * force * self._radius)
+        force = 1.5 * self._mass * speed_change / h
+        torque = max(1.5 * self._moment * turn_change / h, 2.0 * force * self._radius)
         lib.cpConstraintSetMaxBias(self._pivot, bias)
         lib.cpConstraintSetMaxForce(self._pivot, force)
         lib.cpConstraintSetMaxBias(self._gear, bias_turn)
