@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -71,28 +71,29 @@ def path_poses(
     return target_pose(T_world_robot, partial, frame, target, T_robot_camera)
 
 
-@dataclass(frozen=True)
-class Command:
-    """One delta command: ``delta`` read in ``frame``, moving ``target``."""
-
+class _CommandFields(NamedTuple):
     delta: SE2
-    frame: Frame = Frame.BODY
-    target: Target = Target.ROBOT
+    frame: Frame
+    target: Target
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.delta, SE2) or self.delta.shape != ():
+
+class Command(_CommandFields):
+    """One delta command: ``delta`` (a single ``SE2``) read in ``frame``, moving
+    ``target``. An immutable record; ``frame`` and ``target`` may be given as strings."""
+
+    __slots__ = ()
+
+    def __new__(cls, delta: SE2, frame: Frame | str = Frame.BODY,
+                target: Target | str = Target.ROBOT) -> Command:
+        if not isinstance(delta, SE2) or delta.shape != ():
             raise ValueError("delta must be a single SE2 pose")
-        object.__setattr__(self, "frame", Frame.parse(self.frame))
-        object.__setattr__(self, "target", Target.parse(self.target))
+        return tuple.__new__(cls, (delta, Frame.parse(frame, "frame"),
+                                   Target.parse(target, "target")))
 
     @classmethod
     def _trusted(cls, delta: SE2, frame: Frame, target: Target) -> Command:
         """Without the checks, for values already validated (e.g. read from a recording)."""
-        cmd = object.__new__(cls)
-        object.__setattr__(cmd, "delta", delta)
-        object.__setattr__(cmd, "frame", frame)
-        object.__setattr__(cmd, "target", target)
-        return cmd
+        return tuple.__new__(cls, (delta, frame, target))
 
 
 @dataclass(frozen=True)

@@ -250,8 +250,9 @@ class World:
         cfg = self.config
         T_start = self._pose
         commanded = _on_group(target_pose(T_start, delta, frame, target, self.T_robot_camera))
-        start = cast(complex, T_start._trans)
-        end = cast(complex, commanded._trans)
+        # a single pose's parts are Python complex numbers
+        start: complex = T_start._trans  # type: ignore[assignment]
+        end: complex = commanded._trans  # type: ignore[assignment]
         displacement = end - start
         travel = path_travel(displacement, turn, self._radius)
         if travel > cfg.max_step_travel:
@@ -259,7 +260,6 @@ class World:
                 f"delta's path moves a point of the robot {travel:.6g} m (along the arc, in "
                 f"frame {frame.value!r} from x={T_start.x:.6g}, y={T_start.y:.6g}), more "
                 f"than max_step_travel {cfg.max_step_travel:.6g} m")
-        contact = self._contact
         if self._obstacles_at_rest is None:
             self._obstacles_at_rest = self._scene.stop_creeping_obstacles()
         angle0 = self._angle
@@ -270,24 +270,28 @@ class World:
                 # snapped angle depends on the start angle only, so a skipped and a
                 # simulated free step leave the robot body in the same state (placed when
                 # next needed).
-                self._angle = angle0 + _wrap(commanded.theta - angle0)
+                r: complex = commanded._rot  # type: ignore[assignment]
+                self._angle = angle0 + _wrap(math.atan2(r.imag, r.real) - angle0)
                 self._robot_placed = False
                 self._pose = commanded
-                substeps = 0
-                snap_error = 0.0
-                contact.clear()
+                self.step_count += 1
+                self.time = self.step_count * cfg.dt
+                result = StepResult(Command._trusted(delta, frame, target), commanded,
+                                    commanded, False, _NO_NORMAL, 0.0, self._obstacle_poses,
+                                    0, 0.0, self.step_count, self.time)
             else:
                 substeps = self._simulate(displacement, turn, travel)
                 snap_error = self._land(commanded, end, angle0)
-            self.step_count += 1
-            self.time = self.step_count * cfg.dt
+                self.step_count += 1
+                self.time = self.step_count * cfg.dt
+                contact = self._contact
+                result = StepResult(Command._trusted(delta, frame, target), self._pose,
+                                    commanded, contact.touched, contact.normal_array(),
+                                    contact.impulse, self._obstacle_poses, substeps,
+                                    snap_error, self.step_count, self.time)
         except BaseException as err:  # Ctrl-C, or an error raised inside a pymunk callback
             self._broken = f"{type(err).__name__} during step {self.step_count + 1}"
             raise
-        result = StepResult(Command._trusted(delta, frame, target), self._pose, commanded,
-                            contact.touched, contact.normal_array(), contact.impulse,
-                            self._obstacle_poses, substeps, snap_error, self.step_count,
-                            self.time)
         if self.recorder is not None:
             self.recorder.on_step(result)
         return result
