@@ -36,6 +36,7 @@ _set_velocity = lib.cpBodySetVelocity
 _set_angular_velocity = lib.cpBodySetAngularVelocity
 _space_step = lib.cpSpaceStep
 _update_position = lib.cpBodyUpdatePosition
+ARC_RADIUS_LIMIT = 1e6  # [m] farther arc centres: the control body runs the chords
 
 
 def path_travel(displacement: complex, turn: float, radius: float) -> float:
@@ -111,16 +112,30 @@ class Drive:
         self._forget_contacts()
         _set_velocity(robot, (0.0, 0.0))
         _set_angular_velocity(robot, 0.0)
-        # The control body runs chord k − 1 in substep k (chord 0 = chord 1 turned back
-        # by z), from one chord behind the start: it is at path pose k − 1 after
-        # substep k, and ends at pose n − 1 when the path substeps end.
+        # The control body runs the path one substep ahead of the robot, from one chord
+        # behind the start: it is at path pose k − 1 after substep k, and at pose n − 1
+        # when the path substeps end. On an arc it turns about the arc's centre, carrying
+        # the pivot's anchor along the circle (exact, with no Python per substep); on a
+        # straight path, or an arc so flat its centre is out of reach of float64, it
+        # runs the chords (chord 0 = chord 1 turned back by z).
         chord, z = first_chord(displacement, turn, n)
-        chord /= z
-        lib.cpBodySetPosition(control, (x - chord.real, y - chord.imag))
-        lib.cpBodySetAngle(control, angle - turn / n)
         spin = turn / (n * h)
+        offset = displacement / (complex(math.cos(turn), math.sin(turn)) - 1.0) if turn \
+            else math.inf  # robot origin − the arc's centre
+        arc = abs(offset) <= ARC_RADIUS_LIMIT
+        if arc:
+            centre = complex(x, y) - offset
+            lib.cpBodySetPosition(control, (centre.real, centre.imag))
+            local = offset * complex(math.cos(angle), -math.sin(angle))
+            lib.cpPivotJointSetAnchorA(self._pivot, (local.real, local.imag))
+            u = chord / h
+        else:
+            chord /= z
+            lib.cpBodySetPosition(control, (x - chord.real, y - chord.imag))
+            u = chord / h
+            _set_velocity(control, (u.real, u.imag))
+        lib.cpBodySetAngle(control, angle - turn / n)
         _set_angular_velocity(control, spin)
-        u = chord / h
         # Caps, per phase: the speed change a phase needs within one substep, half again.
         # A contact has no cap, so it always wins against the drive. Corrections take
         # back at most ``2 × slop`` of lag per substep: a contact is only found once
@@ -134,7 +149,6 @@ class Drive:
         radius = self._radius
         fix, fix_turn = slop / h, slop / (radius * h)
         self._caps(2.0 * fix, 2.0 * fix_turn, speed + 2.0 * fix, turning + 2.0 * fix_turn, h)
-        _set_velocity(control, (u.real, u.imag))
         _space_step(space, h)  # start from rest
         if gentle:
             bend = 2.0 * speed * abs(z - 1.0) + fix  # the chords turn by z: so must the robot
@@ -142,7 +156,7 @@ class Drive:
         else:  # catch up on a lag (a contact held it back) as fast as the path moves
             catch_up = speed + turning * radius + 2.0 * fix
             self._caps(catch_up, turning + 2.0 * fix_turn, catch_up, turning + 2.0 * fix_turn, h)
-        if z == 1.0:
+        if arc or z == 1.0:
             for _ in range(n - 1):
                 _space_step(space, h)
         else:
@@ -150,6 +164,8 @@ class Drive:
                 u *= z
                 _set_velocity(control, (u.real, u.imag))
                 _space_step(space, h)
+        if arc:
+            lib.cpPivotJointSetAnchorA(self._pivot, (0.0, 0.0))
         # Settle. Substep 1: the robot moves along the last chord (pymunk integrates what
         # the previous substep solved), onto the end pose or into what stops it, and the
         # drive brakes it to rest. Then the drive holds the end pose, correcting what the
