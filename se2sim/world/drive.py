@@ -13,9 +13,12 @@ the path are ``c_k = c_1 z^{k−1}`` with::
 trigonometry and no small-batch numpy. The farthest any point of the footprint (circumradius
 ``r``) travels along that path is ``|D| · a / sin a + |ω| r`` with ``a = |ω| / 2``.
 
-Per substep the control body's velocity is set to the chord velocity (one raw Chipmunk call)
-and ``cpSpaceStep`` runs: no Python inside the step. The pivot joint (position) and the
-gear joint (heading) join the control body to the robot with full error correction per
+The control body runs that path with no Python inside ``Space.step`` and none between
+substeps on an arc: it turns about the arc's centre, carrying the pivot's anchor along the
+circle (a straight path is a constant velocity; only an arc too flat for its centre to be
+held in float64 gets its chord velocity set per substep, one raw Chipmunk call). The pivot
+joint (position) and the gear joint (heading) join the control body to the robot with full
+error correction per
 substep (``error_bias = 0``) and a capped force, set per phase of the step (start from
 rest, follow, brake, hold, off) to what that phase needs: a contact, which has no cap,
 always wins against the drive — the solver, not Python, weighs the drive against walls

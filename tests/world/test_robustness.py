@@ -134,6 +134,19 @@ def test_the_chords_sum_to_the_displacement_on_the_arc(turn: float, n: int) -> N
         assert np.allclose(radii, radii[0], rtol=1e-9, atol=1e-12)
 
 
+@pytest.mark.parametrize("turn", [0.0, 1e-9, 1e-4, 0.3, -1.5, math.pi])
+def test_the_drive_tracks_arcs_flat_and_tight(turn: float) -> None:
+    """On an arc the control body turns about its centre; one too flat for float64 (1e-9
+    rad over 0.4 m: centre 4e8 m away) runs chords instead. Both land where the group math
+    says, up to rounding, before the snap."""
+    world = World(WorldConfig(walls=False, obstacles=(), skip_free_steps=False,
+                              max_delta_rotation=math.pi),
+                  start=SE2.from_xytheta(0.3, -0.2, 0.4))
+    for frame in FRAMES:
+        res = world.step(SE2.from_xytheta(0.4, -0.1, turn), frame)
+        assert not res.contact and res.snap_error <= 1e-12
+
+
 def test_a_long_world_frame_arc_is_refused_and_changes_nothing() -> None:
     """A π/2 world-frame turn at (10⁴, 10⁴) is an arc of ~22 km: refused at once (it once
     took 2.2 M substeps and 43 s)."""
