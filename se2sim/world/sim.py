@@ -309,7 +309,7 @@ class World:
         scene.place_robot(end.real, end.imag, snapped)
         self._pose = commanded
         self._angle = snapped
-        return max(abs(x - end.real), abs(y - end.imag), abs(angle - snapped))
+        return max(abs(x - end.real), abs(y - end.imag), abs(_wrap(angle - snapped)))
 
     def _place_robot(self) -> None:
         """Put pymunk's robot where the world's pose is, if skipped steps moved it."""
