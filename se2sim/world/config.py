@@ -88,14 +88,16 @@ _RANGES: dict[str, dict[str, _Range]] = {
         "collision_slop": _Range(1e-6, 1.0, "m"),
         "max_delta_translation": _Range(1e-6, 1e3, "m"),
         "max_delta_rotation": _Range(1e-6, math.pi, "rad"),
-        "solver_iterations": _Range(1, 10_000, ""),
+        "solver_iterations": _Range(10, 10_000, ""),
     },
 }
 #: ``max_step_travel / max_substep_motion`` bounds the substeps of one step.
 #: ``max_substep_motion + collision_slop`` may be at most this share of the thinnest body.
 _THICKNESS_SHARE = 0.25
-#: A movable obstacle's mass is within this factor of the robot's, either way.
-_MAX_MASS_RATIO = 100.0
+#: A movable obstacle's mass is within this factor of the robot's, either way (pymunk's
+#: solver cannot hold a much lighter body squeezed between the robot and a wall: the red
+#: team pushed an 83× lighter box out through one).
+_MAX_MASS_RATIO = 20.0
 _MAX_TRAVEL_RATIO = 100_000
 
 
@@ -250,7 +252,7 @@ class WorldConfig:
 
     - ``arena``: width × height [m] inside the walls, centred on the origin, each in
       [0.001, 10000] m; ``walls``: build them; ``wall_thickness`` in [0.001, 1000] m.
-    - ``obstacles``: at most 10000 ``Obstacle`` values, each movable one's mass within 100×
+    - ``obstacles``: at most 10000 ``Obstacle`` values, each movable one's mass within 20×
       of the robot's either way; ``robot``: a ``RobotConfig``;
       ``camera``: a ``CameraConfig``; ``landmarks``: at most 10000 ``(x, y)`` points, each
       coordinate in [-10000, 10000] m.
@@ -260,7 +262,8 @@ class WorldConfig:
       ``max_substep_motion`` in [0.0001, 10] m; ``max_substep_motion + collision_slop`` at
       most ¼ of the thinnest body: the walls (if built), the robot and every obstacle (a
       box's smaller side, a circle's diameter);
-      ``solver_iterations``: an integer in [1, 10000].
+      ``solver_iterations``: an integer in [10, 10000] (fewer let a wedged robot sink
+      centimetres into what holds it; steps that may push an obstacle use at least 40).
     - ``max_step_travel`` in [1e-06, 100] m: the most any point of the robot may travel along
       a command's path in one step (the arc of a world-frame rotation, not only the delta's
       translation); ``max_step_travel / max_substep_motion`` must be ≤ 100000, as it bounds

@@ -58,7 +58,9 @@ def first_chord(displacement: complex, turn: float, n: int) -> tuple[complex, co
         return displacement / n, 1.0 + 0.0j
     a = 0.5 * turn
     b = a / n
-    ratio = math.sin(b) / math.sin(a)
+    # sin(x) = x to float64 below 1e-8 (x³/6 is under half an ulp of x); an angle that
+    # small would underflow a / n, or sin(a), to zero
+    ratio = 1.0 / n if abs(a) < 1e-8 else math.sin(b) / math.sin(a)
     phase = b - a
     chord = displacement * ratio * complex(math.cos(phase), math.sin(phase))
     return chord, complex(math.cos(turn / n), math.sin(turn / n))

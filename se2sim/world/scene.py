@@ -194,6 +194,20 @@ class Scene:
             fastest = max(fastest, speed)
         return fastest
 
+    def limit_obstacle_speeds(self, top_speed: float) -> None:
+        """Slow any movable obstacle whose points move faster than ``top_speed`` [m/s]
+        down to it: faster than anything in the world could have pushed it, that speed is
+        an artefact of the solver (a light body squeezed into a corner), and left alone
+        it would carry the obstacle through a wall."""
+        for body, reach in self._movable:
+            v = lib.cpBodyGetVelocity(body)
+            w = lib.cpBodyGetAngularVelocity(body)
+            speed = math.hypot(v.x, v.y) + abs(w) * reach
+            if speed > top_speed:
+                k = top_speed / speed
+                lib.cpBodySetVelocity(body, (v.x * k, v.y * k))
+                lib.cpBodySetAngularVelocity(body, w * k)
+
     def stop_creeping_obstacles(self) -> bool:
         """Set movable obstacles slower than 1e-9 m/s and rad/s at rest (floor friction
         holds them; it leaves rounding-level velocities that would never reach zero);

@@ -37,6 +37,8 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, NamedTuple, Protocol, cast
 
@@ -53,6 +55,7 @@ from se2sim.world.scene import Scene
 
 SETTLE_SUBSTEPS = 3  # substeps ending each step: land the robot, push out its overlaps
 SQUEEZE_ITERATIONS = 40  # the fewest solver iterations of a step that may push an obstacle
+_AT_LIMIT = 1.0 + 4 * sys.float_info.epsilon  # a limit, give or take a few roundings
 UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected back
 #: How this world resolves contacts, stored in every recording (``se2sim.schema``): bump it
 #: with any change to the drive, the scene or the solver settings that moves a contact
@@ -135,8 +138,9 @@ class World:
         self._max_substeps = max(self.config.substeps, math.ceil(
             self.config.max_step_travel / self.config.max_substep_motion))
         self._contact = _ContactLog()
-        self._scene = self._new_scene()
-        self._scene.check_obstacles()
+        with _raising_swallowed_errors():  # pymunk's queries run Python callbacks
+            self._scene = self._new_scene()
+            self._scene.check_obstacles()
         self._pose = SE2.identity()
         self._angle = 0.0  # pymunk's unwrapped robot angle [rad]
         self._robot_placed = True  # whether pymunk's robot is at the pose (skips defer it)
@@ -190,9 +194,10 @@ class World:
         T = SE2.identity() if T_world_robot is None else T_world_robot
         _check_single_pose("T_world_robot", T)
         T = _on_group(T)
-        scene = self._new_scene()
-        scene.place_robot(T.x, T.y, T.theta)
-        overlap = scene.deepest_overlap()
+        with _raising_swallowed_errors():  # pymunk's queries run Python callbacks
+            scene = self._new_scene()
+            scene.place_robot(T.x, T.y, T.theta)
+            overlap = scene.deepest_overlap()
         if overlap is not None:
             label, depth = overlap
             raise ValueError(f"T_world_robot = {T} overlaps the {label} by {depth:.3g} m")
@@ -200,17 +205,22 @@ class World:
         if self.config.walls and (abs(T.x) > 0.5 * w or abs(T.y) > 0.5 * h):
             raise ValueError(f"T_world_robot = {T} is outside the {w:g} m × {h:g} m arena "
                              "(centred on the origin)")
-        self._scene = scene
-        self._pose = T
-        self._angle = T.theta  # pymunk's unwrapped robot angle
-        self._robot_placed = True
-        self._obstacles_at_rest = True
-        self._obstacle_poses = scene.obstacle_poses()
-        self._broken = None
-        self.step_count = 0
-        self.time = 0.0
-        if self.recorder is not None:
-            self.recorder.on_reset(EpisodeStart(self.config, T, self._obstacle_poses))
+        try:  # from here on the world changes: a reset cut short leaves it broken
+            self._broken = "a reset was interrupted"
+            self._scene = scene
+            self._pose = T
+            self._angle = T.theta  # pymunk's unwrapped robot angle
+            self._robot_placed = True
+            self._obstacles_at_rest = True
+            self._obstacle_poses = scene.obstacle_poses()
+            self.step_count = 0
+            self.time = 0.0
+            if self.recorder is not None:
+                self.recorder.on_reset(EpisodeStart(self.config, T, self._obstacle_poses))
+            self._broken = None
+        except BaseException as err:
+            self._broken = f"{type(err).__name__} during a reset"
+            raise
         return T
 
     # -- stepping -------------------------------------------------------------------------
@@ -225,13 +235,14 @@ class World:
         r, t = _check_single_pose("delta", delta)
         cfg = self.config
         dist = abs(t)
-        if dist > cfg.max_delta_translation:
-            raise ValueError(f"delta translation {dist:.9g} m exceeds max_delta_translation "
-                             f"{cfg.max_delta_translation:.9g} m")
+        # a delta built at a limit, (L cos a, L sin a), may land a rounding over it
+        if dist > cfg.max_delta_translation * _AT_LIMIT:
+            raise ValueError(f"delta translation {dist!r} m exceeds max_delta_translation "
+                             f"{cfg.max_delta_translation!r} m")
         turn = math.atan2(r.imag, r.real)
-        if abs(turn) > cfg.max_delta_rotation:
-            raise ValueError(f"delta rotation {abs(turn):.9g} rad exceeds max_delta_rotation "
-                             f"{cfg.max_delta_rotation:.9g} rad")
+        if abs(turn) > cfg.max_delta_rotation * _AT_LIMIT:
+            raise ValueError(f"delta rotation {abs(turn)!r} rad exceeds max_delta_rotation "
+                             f"{cfg.max_delta_rotation!r} rad")
         return turn
 
     def step(self, delta: SE2, frame: Frame | str = Frame.BODY,
@@ -263,6 +274,7 @@ class World:
         if self._obstacles_at_rest is None:
             self._obstacles_at_rest = self._scene.stop_creeping_obstacles()
         angle0 = self._angle
+        number = self.step_count + 1
         try:  # from here on the world changes: a step cut short leaves it broken
             if (cfg.skip_free_steps and self._obstacles_at_rest and self._scene.nothing_within(
                     start, travel + self._radius + cfg.max_substep_motion)):
@@ -289,11 +301,11 @@ class World:
                                     commanded, contact.touched, contact.normal_array(),
                                     contact.impulse, self._obstacle_poses, substeps,
                                     snap_error, self.step_count, self.time)
+            if self.recorder is not None:  # (a step its observer missed is no step)
+                self.recorder.on_step(result)
         except BaseException as err:  # Ctrl-C, or an error raised inside a pymunk callback
-            self._broken = f"{type(err).__name__} during step {self.step_count + 1}"
+            self._broken = f"{type(err).__name__} during step {number}"
             raise
-        if self.recorder is not None:
-            self.recorder.on_step(result)
         return result
 
     def _land(self, commanded: SE2, end: complex, angle0: float) -> float:
@@ -306,10 +318,17 @@ class World:
             self._angle = angle
             return 0.0
         snapped = angle0 + _wrap(commanded.theta - angle0)
+        snap_error = max(abs(x - end.real), abs(y - end.imag), abs(_wrap(angle - snapped)))
+        if not snap_error <= self.config.collision_slop:
+            # pymunk did not get there though nothing stopped it: trust where it is (a
+            # snap could jump a wall) rather than the group math
+            self._pose = SE2.from_xytheta(x, y, angle)
+            self._angle = angle
+            return snap_error
         scene.place_robot(end.real, end.imag, snapped)
         self._pose = commanded
         self._angle = snapped
-        return max(abs(x - end.real), abs(y - end.imag), abs(_wrap(angle - snapped)))
+        return snap_error
 
     def _place_robot(self) -> None:
         """Put pymunk's robot where the world's pose is, if skipped steps moved it."""
@@ -328,30 +347,23 @@ class World:
             n = max(n, math.ceil(scene.obstacle_speed() * cfg.dt / cfg.max_substep_motion))
         n = min(n, self._max_substeps)
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
-        # A light obstacle squeezed between the robot and a wall is where sequential
-        # impulses converge slowest: twice the iterations, and at least SQUEEZE_ITERATIONS,
-        # when the robot may touch one.
+        # A light obstacle squeezed between the robot (or another obstacle) and a wall is
+        # where sequential impulses converge slowest: twice the iterations, and at least
+        # SQUEEZE_ITERATIONS, when the robot may touch one or one is moving.
         start = cast(complex, self._pose._trans)
-        squeeze = bool(scene.movable) and scene.movable_within(
-            start, travel + self._radius + cfg.max_substep_motion)
+        squeeze = bool(scene.movable) and (not self._obstacles_at_rest or scene.movable_within(
+            start, travel + self._radius + cfg.max_substep_motion))
         scene.set_iterations(max(2 * cfg.solver_iterations, SQUEEZE_ITERATIONS) if squeeze
                              else cfg.solver_iterations)
         x, y = self._pose.x, self._pose.y
         contact = self._contact
         contact.clear(scene.robot)
-        # cffi prints and swallows what a callback raises (pymunk's trampolines, ours):
-        # catch it as unraisable, and raise it once the physics has returned.
-        unraisable_hook = sys.unraisablehook
-        sys.unraisablehook = contact.on_unraisable
-        try:
+        with _raising_swallowed_errors():
             scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
                             cfg.collision_slop, contact.read_held, squeeze)
-        finally:
-            sys.unraisablehook = unraisable_hook
-        if contact.error is not None:
-            error, contact.error = contact.error, None
-            raise error
         if scene.movable:
+            # nothing moves faster than the fastest legal command drives the robot
+            scene.limit_obstacle_speeds(cfg.max_step_travel / cfg.dt)
             self._obstacle_poses = scene.obstacle_poses()
             self._obstacles_at_rest = scene.stop_creeping_obstacles()
         return n + SETTLE_SUBSTEPS
@@ -366,12 +378,9 @@ class _ContactLog:
 
     Both run from a handler registered for the robot's collision type, and pymunk hands
     such a handler (and ``each_arbiter`` of the robot) arbiters with the robot first: the
-    normal points from the robot into what it touches. An exception inside a callback
-    (which cffi would print and swallow) reaches ``on_unraisable`` and is kept in
-    ``error`` for the world to raise."""
+    normal points from the robot into what it touches."""
 
     def __init__(self) -> None:
-        self.error: BaseException | None = None
         self._robot: pymunk.Body | None = None
         self.clear()
 
@@ -392,9 +401,6 @@ class _ContactLog:
         n = arbiter.normal
         self.normal = (n.x, n.y)
 
-    def on_unraisable(self, unraisable: Any) -> None:
-        """``sys.unraisablehook`` during the physics: keep the first exception."""
-        self.error = self.error or unraisable.exc_value
 
     def read_held(self) -> None:
         """Read the contacts the robot holds now (there are none unless one began)."""
@@ -416,6 +422,22 @@ class _ContactLog:
 
 _NO_NORMAL = np.zeros(2)
 _NO_NORMAL.flags.writeable = False
+
+
+@contextmanager
+def _raising_swallowed_errors() -> Iterator[None]:
+    """Raise, once the block is done, the first exception that a Python callback called
+    from C raised inside it: cffi prints such exceptions (pymunk's trampolines' and
+    ours, a Ctrl-C among them) as unraisable and swallows them."""
+    caught: list[BaseException | None] = []
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: caught.append(unraisable.exc_value)
+    try:
+        yield
+    finally:
+        sys.unraisablehook = hook
+    if caught and caught[0] is not None:
+        raise caught[0]
 
 
 def _check_single_pose(name: str, T: Any) -> tuple[complex, complex]:

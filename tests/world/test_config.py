@@ -206,7 +206,7 @@ FLOAT_RANGES: list[tuple[str, str, float, float, str, dict[str, Any]]] = [
 ]
 INT_RANGES: list[tuple[str, str, int, int, str, dict[str, Any]]] = [
     ("config", "substeps", 1, 10_000, "[1, 10000]", {}),
-    ("config", "solver_iterations", 1, 10_000, "[1, 10000]", {}),
+    ("config", "solver_iterations", 10, 10_000, "[10, 10000]", {}),
 ]
 RANGES: list[tuple[str, str, Any, Any, str, dict[str, Any]]] = [*FLOAT_RANGES, *INT_RANGES]
 PREFIX = {"config": "config", "robot": "config.robot", "camera": "config.camera",
@@ -441,7 +441,7 @@ def test_a_recorded_config_asking_for_1e8_substeps_is_refused() -> None:
         ("substeps = 2.5", r"^config\.substeps must be an integer, got 2\.5$"),
         ("substeps = 10.0", r"^config\.substeps must be an integer, got 10\.0$"),
         ("substeps = true", r"^config\.substeps must be an integer, got True$"),
-        ("solver_iterations = 3000000000", r"^config\.solver_iterations must be in \[1, 10000\]"),
+        ("solver_iterations = 3000000000", r"^config\.solver_iterations must be in \[10, 10000\]"),
         ("max_delta_rotation = inf", r"^config\.max_delta_rotation must be a finite number"),
         ("max_delta_rotation = 3.5", r"^config\.max_delta_rotation must be in \[1e-06, π\] rad"),
         ('walls = "yes"', r"^config\.walls must be true or false, got 'yes'$"),
@@ -506,9 +506,9 @@ def random_legal(rng: np.random.Generator) -> dict[str, Any]:
         for _ in range(rng.integers(0, 4))
     ]
     robot = {"length": length(), "width": length(), "mass": mass(), "friction": friction()}
-    for o in obstacles:  # a movable obstacle's mass within 100× of the robot's
+    for o in obstacles:  # a movable obstacle's mass within 20× of the robot's
         if o["movable"]:
-            o["mass"] = float(np.clip(o["mass"], robot["mass"] / 99.99, robot["mass"] * 99.99))
+            o["mass"] = float(np.clip(o["mass"], robot["mass"] / 19.99, robot["mass"] * 19.99))
     # a substep moves less than the thinnest thing it could pass through
     walls = bool(rng.integers(2))
     thinnest = min([robot["length"], robot["width"]] + [wall] * walls
@@ -536,7 +536,7 @@ def random_legal(rng: np.random.Generator) -> dict[str, Any]:
         "collision_slop": slop,
         "max_delta_translation": _loguniform(rng, 1e-6, 1e3),
         "max_delta_rotation": float(rng.uniform(1e-6, math.pi)),
-        "solver_iterations": int(rng.integers(1, 10_001)),
+        "solver_iterations": int(rng.integers(10, 10_001)),
         "skip_free_steps": bool(rng.integers(2)),
     }
 
@@ -698,13 +698,14 @@ def test_a_substep_moves_less_than_the_thinnest_body(changes: dict[str, Any], wh
 
 
 @pytest.mark.parametrize(("robot_mass", "mass", "ok"), [
-    (5.0, 0.05, True), (5.0, 500.0, True), (5.0, 0.0499, False), (5.0, 500.1, False),
-    (1e-3, 1e-3, True), (1e4, 1.0, False),
+    (5.0, 0.25, True), (5.0, 100.0, True), (5.0, 0.2499, False), (5.0, 100.1, False),
+    (1e-3, 1e-3, True), (1e4, 1.0, False), (5.0, 0.06, False),
 ])
-def test_movable_masses_within_100x_of_the_robots(robot_mass: float, mass: float,
-                                                  ok: bool) -> None:
-    """pymunk's solver cannot hold a body 100× lighter than the robot squeezed in a corner
-    (the red team pushed a 1 g disc out through two walls); fixed obstacles have no mass."""
+def test_movable_masses_within_20x_of_the_robots(robot_mass: float, mass: float,
+                                                 ok: bool) -> None:
+    """pymunk's solver cannot hold a much lighter body squeezed between the robot and a
+    wall (the red team pushed an 83× lighter box out through one); fixed obstacles have
+    no mass."""
     make = lambda movable: WorldConfig(  # noqa: E731
         robot=RobotConfig(mass=robot_mass),
         obstacles=(Obstacle("circle", 1.0, 1.0, movable=movable, mass=mass),))
@@ -713,5 +714,5 @@ def test_movable_masses_within_100x_of_the_robots(robot_mass: float, mass: float
         make(True)
     else:
         with pytest.raises(ValueError, match=r"^config\.obstacles\[0\]\.mass \(.* kg\) must be "
-                                             r"within 100× of config\.robot\.mass"):
+                                             r"within 20× of config\.robot\.mass"):
             make(True)

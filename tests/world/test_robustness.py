@@ -15,13 +15,15 @@ import signal
 from typing import Any
 
 import numpy as np
+import pymunk
 import pytest
 
 from se2sim import SE2
 from se2sim import replay as replay_mod
 from se2sim.record import Recorder
-from se2sim.world import World, WorldConfig
+from se2sim.world import Obstacle, World, WorldConfig
 from se2sim.world.drive import first_chord, path_travel
+from se2sim.world.scene import MOVABLE_TYPE
 
 FRAMES = ("body", "world", "aligned")
 TARGETS = ("robot", "camera")
@@ -314,3 +316,108 @@ def test_ctrl_c_interrupts_a_long_step_and_reset_recovers() -> None:
     world.reset(start)
     pose = world.step(SE2.trans_x(0.1)).pose
     assert np.array_equal(pose.params, (start @ SE2.trans_x(0.1)).params)
+
+
+# -- round two of the red team ------------------------------------------------------------------
+@pytest.mark.parametrize("turn", [5e-324, 1e-323, 1e-300, 1e-12])
+def test_a_subnormal_turn_still_drives_into_the_wall(turn: float) -> None:
+    """sin(a / n) / sin(a) underflowed to 0 (or divided by 0): the drive stood still, saw
+    no contact, and the snap put the robot through the east wall."""
+    world = World(start=SE2.from_xytheta(1.6, 0.0, 0.0))
+    res = world.step(SE2.from_xytheta(0.3, 0.0, turn))
+    assert res.contact and res.pose.x < 2.0 - 0.15 + 2 * world.config.collision_slop
+    assert fixed_overlap(world) <= 2 * world.config.collision_slop
+
+
+def test_no_snap_where_pymunk_did_not_get_there(monkeypatch: pytest.MonkeyPatch) -> None:
+    """If the physics ends far from the target without any contact (a drive that failed),
+    the world keeps pymunk's pose: a snap could jump a wall."""
+    import se2sim.world.drive as drive
+
+    monkeypatch.setattr(drive, "first_chord", lambda d, turn, n: (0j, 1.0 + 0j))  # stands still
+    world = World(WorldConfig(obstacles=(), skip_free_steps=False),
+                  start=SE2.from_xytheta(1.6, 0.0, 0.0))
+    res = world.step(SE2.trans_x(0.3))
+    assert not res.contact and res.snap_error > world.config.collision_slop
+    assert res.pose.x < 1.85 and res.commanded.x == pytest.approx(1.9)
+
+
+def test_obstacles_go_no_faster_than_the_fastest_command() -> None:
+    world = World(WorldConfig(skip_free_steps=False))
+    (box,) = [s.body for s in world.space.shapes if s.collision_type == MOVABLE_TYPE
+              and isinstance(s, pymunk.Poly)]
+    box.velocity = (-900.0, 0.0)  # a solver artefact would look like this
+    world.step(SE2.trans_x(0.01))
+    top = world.config.max_step_travel / world.config.dt
+    assert box.velocity.length + abs(box.angular_velocity) * 0.22 <= top * (1 + 1e-9)
+    assert all(abs(ob.x) < 2 and abs(ob.y) < 2 for ob in world.obstacle_poses())
+
+
+@pytest.mark.parametrize("turn", [-1.5, -0.5, 0.0, 1.0])
+def test_a_light_thin_box_flush_with_a_wall_stays_in(turn: float) -> None:
+    """The red team's escape: a thin movable box flush with the east wall, pushed with
+    turns; 83× lighter than the robot it went through, 20× (the config's limit) holds."""
+    cfg = WorldConfig(obstacles=(Obstacle("box", 1.9495, 0.0, size=(0.1, 0.5), movable=True,
+                                          mass=5.0 / 20),))
+    world = World(cfg, start=SE2.from_xytheta(1.74, 0.0, 0.0))
+    for _ in range(6):
+        res = world.step(SE2.from_xytheta(0.5, 0.0, turn), "aligned")
+        ob = res.obstacle_poses[0]
+        assert abs(ob.x) < 2.0 and abs(ob.y) < 2.0
+
+
+def test_an_observer_that_fails_leaves_the_world_clearly_broken() -> None:
+    class Failing:
+        def on_reset(self, start: Any) -> None:
+            pass
+
+        def on_step(self, result: Any) -> None:
+            raise KeyboardInterrupt  # e.g. Ctrl-C while the recorder writes
+
+    world = World(WorldConfig(obstacles=()), recorder=Failing())
+    with pytest.raises(KeyboardInterrupt):
+        world.step(SE2.trans_x(0.1))
+    with pytest.raises(RuntimeError, match=r"KeyboardInterrupt during step 1"):
+        world.step(SE2.trans_x(0.1))
+
+
+def test_a_reset_cut_short_leaves_the_world_clearly_broken() -> None:
+    class FailingReset:
+        calls = 0
+
+        def on_reset(self, start: Any) -> None:
+            FailingReset.calls += 1
+            if FailingReset.calls == 2:
+                raise KeyboardInterrupt
+
+        def on_step(self, result: Any) -> None:
+            pass
+
+    world = World(WorldConfig(obstacles=()), recorder=FailingReset())
+    with pytest.raises(KeyboardInterrupt):
+        world.reset(SE2.trans_x(0.5))
+    with pytest.raises(RuntimeError, match=r"KeyboardInterrupt during a reset"):
+        world.step(SE2.trans_x(0.1))
+    world.reset()
+    assert world.step(SE2.trans_x(0.1)).pose.x == 0.1
+
+
+def test_an_interrupt_inside_the_overlap_query_is_not_swallowed(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """cffi swallowed a Ctrl-C in pymunk's shape-query callback: the query came back
+    empty and reset accepted a start inside the fixed box."""
+    import pymunk.query_info
+
+    world = World()
+    pose = world.pose
+
+    def interrupted(*args: Any, **kwargs: Any) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pymunk.query_info.ShapeQueryInfo, "__new__", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        world.reset(SE2.from_xytheta(-1.25, 1.2, 0.0))
+    monkeypatch.undo()
+    assert world.pose is pose  # refused before anything changed
+    with pytest.raises(ValueError, match="overlaps the obstacle 0"):
+        world.reset(SE2.from_xytheta(-1.25, 1.2, 0.0))

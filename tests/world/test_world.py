@@ -546,7 +546,7 @@ BAD_DELTAS = {
     "too far diagonally": (SE2.trans(0.4, 0.4), "exceeds max_delta_translation"),
     "too far backwards": (SE2.trans_y(-0.51), "exceeds max_delta_translation"),
     "too much turn": (SE2.rot(1.6), r"delta rotation 1\.6 rad exceeds max_delta_rotation "
-                                    r"1\.57079633 rad"),
+                                    r"1\.5707963267948966 rad"),
     "too much turn, negative": (SE2.rot(-2.0), "exceeds max_delta_rotation"),
     "a batch": (SE2.identity(shape=(2,)), "delta must be a single SE2 pose"),
     "a tuple": ((0.1, 0.0, 0.0), "delta must be a single SE2 pose"),
@@ -576,6 +576,12 @@ def test_limits_are_inclusive() -> None:
     world.step(SE2.rot(cfg.max_delta_rotation))
     world.step(SE2.rot(-cfg.max_delta_rotation))
     assert world.step_count == 3
+    # built at the limit as (L cos a, L sin a): |t| can round just past L, still accepted
+    world = World(FREE.replace(max_delta_translation=0.3))
+    for a in np.linspace(-PI, PI, 201):
+        world.step(SE2.trans(0.3 * math.cos(a), 0.3 * math.sin(a)))
+    with pytest.raises(ValueError, match="exceeds max_delta_translation"):
+        world.step(SE2.trans_x(0.3 * (1 + 1e-12)))
 
 
 def test_limits_are_configurable() -> None:
