@@ -39,6 +39,7 @@ _set_velocity = lib.cpBodySetVelocity
 _set_angular_velocity = lib.cpBodySetAngularVelocity
 _space_step = lib.cpSpaceStep
 _update_position = lib.cpBodyUpdatePosition
+OVERLAP_KEPT = 0.5  # the share of an overlap left after a substep's push-out
 ARC_RADIUS_LIMIT = 1e6  # [m] farther arc centres: the control body runs the chords
 
 
@@ -115,6 +116,11 @@ class Drive:
         """
         space, robot, control = self._space, self._robot, self._control
         self._forget_contacts()
+        # Overlaps are pushed out by half per substep (pymunk's bias is per second: the
+        # half is 0.5^(1/h); below ~1 ms it underflows, and the push-out is whole), whole
+        # in the last substep. Whole at every substep, a box on two corner contacts rocks
+        # from one to the other and sinks ever deeper into the wall.
+        lib.cpSpaceSetCollisionBias(space, OVERLAP_KEPT ** (1.0 / h))
         _set_velocity(robot, (0.0, 0.0))
         _set_angular_velocity(robot, 0.0)
         # The control body runs the path one substep ahead of the robot, from one chord
@@ -190,6 +196,7 @@ class Drive:
         for _ in range(settle - 2):
             _space_step(space, h)
         read_contacts()
+        lib.cpSpaceSetCollisionBias(space, 0.0)  # the last substep pushes out every overlap
         self._caps(0.0, 0.0, 0.0, 0.0, h)  # off
         _space_step(space, h)
         self._come_to_rest(h)

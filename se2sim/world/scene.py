@@ -63,7 +63,7 @@ class Scene:
         space.iterations = self.config.solver_iterations
         space.collision_slop = self.config.collision_slop
         # Push overlaps out fully within one substep (pymunk's game-tuned default fixes 10%
-        # per 1/60 s), so that the idle substep ends each control step out of the wall.
+        # per 1/60 s); the drive sets how much per step (see drive.Drive.run).
         space.collision_bias = 0.0
         return space
 

@@ -421,3 +421,66 @@ def test_an_interrupt_inside_the_overlap_query_is_not_swallowed(
     assert world.pose is pose  # refused before anything changed
     with pytest.raises(ValueError, match="overlaps the obstacle 0"):
         world.reset(SE2.from_xytheta(-1.25, 1.2, 0.0))
+
+
+def obstacle_depth_past_walls(world: World) -> float:
+    """How far [m] any movable obstacle reaches past a wall's inner face (< 0: inside)."""
+    half_w, half_h = 0.5 * world.config.arena[0], 0.5 * world.config.arena[1]
+    deepest = -math.inf
+    for shape in world.space.shapes:
+        if shape.collision_type != MOVABLE_TYPE:
+            continue
+        body = shape.body
+        if isinstance(shape, pymunk.Poly):
+            points = [body.local_to_world(v) for v in shape.get_vertices()]
+            deepest = max(deepest, *(max(abs(p.x) - half_w, abs(p.y) - half_h) for p in points))
+        else:
+            c = body.position
+            deepest = max(deepest, abs(c.x) + shape.radius - half_w,
+                          abs(c.y) + shape.radius - half_h)
+    return deepest
+
+
+def test_a_box_pushed_into_a_corner_does_not_rock_into_the_wall() -> None:
+    """Red team: pushing out whole overlaps every substep made a box on two corner
+    contacts rock from one to the other, 18.5 mm into the north wall; a stack of two light
+    obstacles went 88 mm in."""
+    box = Obstacle("box", -1.8506073222373578, 1.8496685329045168, -122.52451079911826,
+                   movable=True, mass=1.0)
+    world = World(WorldConfig(obstacles=(box,)), start=SE2(np.array(
+        [0.5859923352937862, -0.8103165942870323, -1.8313539971298156, 1.1438248388884211])))
+    world.step(SE2(np.array([0.9953915545806312, -0.09589396784758754, -0.12179431906587662,
+                             0.48493880422536767])), "aligned")
+    assert obstacle_depth_past_walls(world) <= 2 * world.config.collision_slop
+    stack = (Obstacle("box", 1.9018, -1.9018, size=(0.1924, 0.1924), movable=True, mass=0.5),
+             Obstacle("circle", 1.9018, -1.6076, radius=0.06, movable=True, mass=0.5))
+    world = World(WorldConfig(obstacles=stack), start=SE2.from_xytheta(1.3923, -1.3981, 1.5839))
+    for d in ([0.23208746603036354, -0.9726949203689741, 0.38821843374645587,
+               -0.31430351206986007],
+              [6.123233995736766e-17, -1.0, 0.2780340871096177, -0.41496662083247315]):
+        world.step(SE2(np.array(d)), "aligned")
+    assert obstacle_depth_past_walls(world) <= 2 * world.config.collision_slop
+
+
+def test_pushing_obstacles_into_walls_and_corners() -> None:
+    """An agent that keeps shoving the movable obstacles toward walls and corners (the red
+    team's pusher): no obstacle leaves, none ends a step deep in a wall, nor does the
+    robot."""
+    cfg = WorldConfig()
+    world = World(cfg)
+    rng = np.random.default_rng(4)
+    slop = cfg.collision_slop
+    contacts = 0
+    for _ in range(2000):
+        obstacles, T = world.obstacle_poses(), world.pose
+        ob = obstacles[int(rng.integers(len(obstacles)))]
+        corner = complex(rng.choice([-2.0, 2.0]), rng.choice([-2.0, 2.0]))
+        target = complex(ob.x, ob.y)
+        aim = target + 0.3 * (corner - target) / abs(corner - target)
+        v = aim - complex(T.x, T.y)
+        v *= min(abs(v), cfg.max_delta_translation) * 0.999999 / max(abs(v), 1e-12)
+        turn = cfg.max_delta_rotation * float(rng.choice([-1.0, 0.0, 1.0, rng.uniform(-1, 1)]))
+        contacts += world.step(SE2.from_xytheta(v.real, v.imag, turn), "aligned").contact
+        assert fixed_overlap(world) <= 2 * slop
+        assert obstacle_depth_past_walls(world) <= 2 * slop
+    assert contacts > 500  # it really pushed
