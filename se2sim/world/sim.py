@@ -177,7 +177,9 @@ class World:
     @property
     def space(self) -> pymunk.Space:
         """The pymunk space of the current episode (``reset`` builds a new one). Whoever
-        reaches in may change it: the world then re-reads the obstacles' motion."""
+        reaches in may change it: the world then re-reads the obstacles' motion. ``step``
+        calls Chipmunk's own step function, so pymunk's post-step callbacks and deferred
+        adds and removes run only when you call ``space.step`` yourself."""
         self._place_robot()
         self._obstacles_at_rest = None
         return self._scene.space
