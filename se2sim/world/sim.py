@@ -35,6 +35,7 @@ Time per control step is exactly ``config.dt``, split into ``n + 3`` equal subst
 
 from __future__ import annotations
 
+import cmath
 import math
 import sys
 from collections.abc import Iterator
@@ -446,12 +447,12 @@ def _check_single_pose(name: str, T: Any) -> tuple[complex, complex]:
     """``T``'s rotation and translation as complex numbers; ``ValueError`` naming ``name``
     unless ``T`` is one finite ``SE2`` whose rotation is unit within ``UNIT_TOLERANCE``
     (the boundary check for user poses and commands)."""
-    if not isinstance(T, SE2) or T.shape != ():
+    if not isinstance(T, SE2) or type(T._rot) is not complex:  # a single pose's parts
         what = f"an SE2 of shape {T.shape}" if isinstance(T, SE2) else type(T).__name__
         raise ValueError(f"{name} must be a single SE2 pose, got {what}")
-    r, t = cast(complex, T._rot), cast(complex, T._trans)
-    if not (math.isfinite(r.real) and math.isfinite(r.imag) and math.isfinite(t.real)
-            and math.isfinite(t.imag)):
+    r: complex = T._rot  # type: ignore[assignment]
+    t: complex = T._trans  # type: ignore[assignment]
+    if not (cmath.isfinite(r) and cmath.isfinite(t)):
         raise ValueError(f"{name} must be finite, got {T}")
     check_unit(f"{name}'s rotation", r)
     return r, t
