@@ -21,7 +21,7 @@ import pytest
 from se2sim import SE2
 from se2sim import replay as replay_mod
 from se2sim.record import Recorder
-from se2sim.world import Obstacle, World, WorldConfig
+from se2sim.world import Obstacle, RobotConfig, World, WorldConfig
 from se2sim.world.drive import first_chord, path_travel
 from se2sim.world.scene import MOVABLE_TYPE
 
@@ -484,3 +484,23 @@ def test_pushing_obstacles_into_walls_and_corners() -> None:
         assert fixed_overlap(world) <= 2 * slop
         assert obstacle_depth_past_walls(world) <= 2 * slop
     assert contacts > 500  # it really pushed
+
+
+# -- known gaps (strict xfail: a fix shows up as XPASS, then drop the marker) ---------------------
+@pytest.mark.xfail(strict=True, reason="a robot wedged between a fixed box and a wall at full "
+                   "drive sinks 8 × slop into them (red team round 3); more solver iterations "
+                   "or a gentler follow phase fix this case but cost elsewhere")
+def test_a_robot_wedged_between_a_fixed_box_and_a_wall() -> None:
+    box = Obstacle("box", -1.1545595308757213, 0.30591951648819116, -1.6733050135403031,
+                   size=(0.4125581273685253, 0.25611875809769813), friction=0.0)
+    cfg = WorldConfig(arena=(3.2747012248695806, 3.235968752785442), obstacles=(box,),
+                      robot=RobotConfig(length=0.3801534626093174, mass=2.0010728110544878),
+                      max_substep_motion=0.019261267618631207,
+                      collision_slop=0.0010137509272963793,
+                      max_delta_translation=0.9899919833417463,
+                      max_delta_rotation=1.1397478058728412)
+    world = World(cfg, start=SE2(np.array([0.5538568026391133, -0.8326119397236496,
+                                           -1.2672534387676446, 1.0840505732775851])))
+    world.step(SE2(np.array([0.417823642707492, 0.9085281523401694, 0.850821048064276,
+                             -0.5061498505894587])), "body")
+    assert fixed_overlap(world) <= 2 * cfg.collision_slop
