@@ -194,34 +194,35 @@ class Scene:
             fastest = max(fastest, speed)
         return fastest
 
-    def limit_obstacle_speeds(self, top_speed: float) -> None:
-        """Slow any movable obstacle whose points move faster than ``top_speed`` [m/s]
-        down to it: faster than anything in the world could have pushed it, that speed is
-        an artefact of the solver (a light body squeezed into a corner), and left alone
-        it would carry the obstacle through a wall."""
-        for body, reach in self._movable:
-            v = lib.cpBodyGetVelocity(body)
-            w = lib.cpBodyGetAngularVelocity(body)
-            speed = math.hypot(v.x, v.y) + abs(w) * reach
-            if speed > top_speed:
-                k = top_speed / speed
-                lib.cpBodySetVelocity(body, (v.x * k, v.y * k))
-                lib.cpBodySetAngularVelocity(body, w * k)
-
     def stop_creeping_obstacles(self) -> bool:
         """Set movable obstacles slower than 1e-9 m/s and rad/s at rest (floor friction
         holds them; it leaves rounding-level velocities that would never reach zero);
         whether all of them are now at rest."""
+        return self.settle_obstacles(math.inf)
+
+    def settle_obstacles(self, top_speed: float) -> bool:
+        """``stop_creeping_obstacles``, and slow any movable obstacle whose points move
+        faster than ``top_speed`` [m/s] down to it: faster than anything in the world
+        could have pushed it, that speed is an artefact of the solver (a light body
+        squeezed into a corner), and left alone it would carry the obstacle through a
+        wall. Whether all of them are at rest."""
         at_rest = True
-        for body, _ in self._movable:
+        for body, reach in self._movable:
             v = lib.cpBodyGetVelocity(body)
             w = lib.cpBodyGetAngularVelocity(body)
-            if v.x or v.y or w:
-                if math.hypot(v.x, v.y) <= 1e-9 and abs(w) <= 1e-9:
-                    lib.cpBodySetVelocity(body, (0.0, 0.0))
-                    lib.cpBodySetAngularVelocity(body, 0.0)
-                else:
-                    at_rest = False
+            if not (v.x or v.y or w):
+                continue
+            speed = math.hypot(v.x, v.y)
+            if speed <= 1e-9 and abs(w) <= 1e-9:
+                lib.cpBodySetVelocity(body, (0.0, 0.0))
+                lib.cpBodySetAngularVelocity(body, 0.0)
+                continue
+            at_rest = False
+            fastest = speed + abs(w) * reach
+            if fastest > top_speed:
+                k = top_speed / fastest
+                lib.cpBodySetVelocity(body, (v.x * k, v.y * k))
+                lib.cpBodySetAngularVelocity(body, w * k)
         return at_rest
 
     def deepest_overlap(self, shape: pymunk.Shape | None = None) -> tuple[str, float] | None:

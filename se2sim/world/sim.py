@@ -295,7 +295,7 @@ class World:
                                     commanded, False, _NO_NORMAL, 0.0, self._obstacle_poses,
                                     0, 0.0, self.step_count, self.time)
             else:
-                substeps = self._simulate(displacement, turn, travel)
+                substeps = self._simulate(start, displacement, turn, travel)
                 snap_error = self._land(commanded, end, angle0)
                 self.step_count += 1
                 self.time = self.step_count * cfg.dt
@@ -340,8 +340,10 @@ class World:
             self._scene.place_robot(t.real, t.imag, self._angle)
             self._robot_placed = True
 
-    def _simulate(self, displacement: complex, turn: float, travel: float) -> int:
-        """Drive the robot through pymunk along the command's path; the substeps used."""
+    def _simulate(self, start: complex, displacement: complex, turn: float,
+                  travel: float) -> int:
+        """Drive the robot from ``start`` (its position) through pymunk along the command's
+        path; the substeps used."""
         cfg = self.config
         scene = self._scene
         self._place_robot()
@@ -353,22 +355,20 @@ class World:
         # A light obstacle squeezed between the robot (or another obstacle) and a wall is
         # where sequential impulses converge slowest: twice the iterations, and at least
         # SQUEEZE_ITERATIONS, when the robot may touch one or one is moving.
-        start = cast(complex, self._pose._trans)
         squeeze = bool(scene.movable) and (not self._obstacles_at_rest or scene.movable_within(
             start, travel + self._radius + cfg.max_substep_motion))
         scene.set_iterations(max(2 * cfg.solver_iterations, SQUEEZE_ITERATIONS) if squeeze
                              else cfg.solver_iterations)
-        x, y = self._pose.x, self._pose.y
         contact = self._contact
         contact.clear(scene.robot)
         with _raising_swallowed_errors():
-            scene.drive.run(x, y, self._angle, displacement, turn, n, SETTLE_SUBSTEPS, h,
-                            cfg.collision_slop, contact.read_held, squeeze)
+            scene.drive.run(start.real, start.imag, self._angle, displacement, turn, n,
+                            SETTLE_SUBSTEPS, h, cfg.collision_slop, contact.read_held,
+                            squeeze)
         if scene.movable:
             # nothing moves faster than the fastest legal command drives the robot
-            scene.limit_obstacle_speeds(cfg.max_step_travel / cfg.dt)
+            self._obstacles_at_rest = scene.settle_obstacles(cfg.max_step_travel / cfg.dt)
             self._obstacle_poses = scene.obstacle_poses()
-            self._obstacles_at_rest = scene.stop_creeping_obstacles()
         return n + SETTLE_SUBSTEPS
 
 
