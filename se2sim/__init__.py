@@ -2,5 +2,5 @@
 
 from se2sim.lie import SE2, SO2
 
-__version__ = "0.3.0"
+__version__ = "0.3.1"
 __all__ = ["SE2", "SO2", "__version__"]

@@ -42,7 +42,7 @@ def target_pose(
     ``T_robot_camera`` is needed for a camera target. Broadcasts over batches (a batch of
     deltas gives a batch of poses). Exact: no physics involved.
     """
-    if target == Target.ROBOT:
+    if target is Target.ROBOT or target == Target.ROBOT:
         return T_world_robot.apply(delta, frame)
     if target != Target.CAMERA:
         Target.parse(target)

@@ -22,9 +22,10 @@ error correction per
 substep (``error_bias = 0``) and a capped force, set per phase of the step (start from
 rest, follow, brake, hold, off) to what that phase needs: a contact, which has no cap,
 always wins against the drive — the solver, not Python, weighs the drive against walls
-and obstacles. Every step starts from rest with its contacts forgotten and ends at rest
-with no push-out left over and no impulse for pymunk to warm-start the next step with:
-both are scaled by the ratio of substep lengths, which differ from step to step.
+and obstacles. Every step starts from rest with its contacts forgotten (unless the last
+one was calm: nothing cached carries an impulse) and ends at rest with no push-out left
+over and no impulse for pymunk to warm-start the next step with: both are scaled by the
+ratio of substep lengths, which differ from step to step.
 """
 
 from __future__ import annotations
@@ -82,7 +83,10 @@ class Drive:
         self.robot = robot
         self._movable = [body._body for body in movable]
         self._radius = radius
-        self._mass, self._moment = robot.mass, robot.moment
+        # the joints' caps per unit of speed change per second (see ``_caps``)
+        self._force_per_rate = 1.5 * robot.mass
+        self._torque_per_rate = 1.5 * robot.moment
+        self._lever = 2.0 * radius
         self._dynamic_shapes = [shape._shape for body in (robot, *movable)
                                 for shape in body.shapes]
         self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
@@ -100,13 +104,17 @@ class Drive:
 
     def run(self, x: float, y: float, angle: float, displacement: complex, turn: float,
             n: int, settle: int, h: float, slop: float,
-            read_contacts: Callable[[], None], gentle: bool = False) -> None:
+            read_contacts: Callable[[], None], gentle: bool = False,
+            forget: bool = True) -> None:
         """Drive the robot from rest at ``(x, y, angle)`` (pymunk's unwrapped angle) along
         the screw path (``displacement`` [m], ``turn`` [rad]) in ``n`` substeps of ``h``
         [s], then ``settle`` substeps (at least 3) that land it on the end pose (or
         against what stops it) and push it out of overlaps. The robot is left at rest.
         ``read_contacts`` is called after the last substep with the drive on; ``gentle``:
-        the robot may push a movable obstacle in this step.
+        the robot may push a movable obstacle in this step; ``forget``: start the step's
+        contacts afresh (``_forget_contacts``), which a caller may leave out only when no
+        contact the space caches carries an impulse (the last simulated step was calm:
+        the robot touched nothing and every obstacle stayed at rest).
 
         The robot runs one substep behind the control body: pymunk moves bodies at the
         *start* of a substep with the velocity the previous one solved, so the first
@@ -115,7 +123,8 @@ class Drive:
         corrected in the next substep) and reaches the end in the first settle substep.
         """
         space, robot, control = self._space, self._robot, self._control
-        self._forget_contacts()
+        if forget:
+            self._forget_contacts()
         # Overlaps are pushed out by half per substep (pymunk's bias is per second: the
         # half is 0.5^(1/h); below ~1 ms it underflows, and the push-out is whole), whole
         # in the last substep. Whole at every substep, a box on two corner contacts rocks
@@ -207,12 +216,13 @@ class Drive:
         changes the robot's speed by ``speed_change`` [m/s] in one substep of ``h`` [s];
         the same for the gear [rad/s], whose torque also always beats the pivot's lever
         on a contact at the footprint's edge (so a push into a corner cannot spin it)."""
-        force = 1.5 * self._mass * speed_change / h
-        torque = max(1.5 * self._moment * turn_change / h, 2.0 * force * self._radius)
+        force = self._force_per_rate * speed_change / h
+        torque = self._torque_per_rate * turn_change / h
+        lever = self._lever * force
         lib.cpConstraintSetMaxBias(self._pivot, bias)
         lib.cpConstraintSetMaxForce(self._pivot, force)
         lib.cpConstraintSetMaxBias(self._gear, bias_turn)
-        lib.cpConstraintSetMaxForce(self._gear, torque)
+        lib.cpConstraintSetMaxForce(self._gear, torque if torque > lever else lever)
 
     def _forget_contacts(self) -> None:
         """Start the step's contacts afresh (taking each moving shape out of the space and
@@ -236,16 +246,19 @@ class Drive:
         throw a body through a wall. Applying it now with the ``h`` it was solved for (a
         position update with zero velocity) moves each body exactly as intended and clears
         it."""
-        robot = self._robot
+        robot, space = self._robot, self._space
         _set_velocity(robot, (0.0, 0.0))
         _set_angular_velocity(robot, 0.0)
         _update_position(robot, h)
-        lib.cpSpaceReindexShapesForBody(self._space, robot)
+        lib.cpSpaceReindexShapesForBody(space, robot)
         for body in self._movable:  # these keep their velocity: they slide on
             v, w = lib.cpBodyGetVelocity(body), lib.cpBodyGetAngularVelocity(body)
-            _set_velocity(body, (0.0, 0.0))
-            _set_angular_velocity(body, 0.0)
-            _update_position(body, h)
-            _set_velocity(body, v)
-            _set_angular_velocity(body, w)
-            lib.cpSpaceReindexShapesForBody(self._space, body)
+            if v.x or v.y or w:
+                _set_velocity(body, (0.0, 0.0))
+                _set_angular_velocity(body, 0.0)
+                _update_position(body, h)
+                _set_velocity(body, v)
+                _set_angular_velocity(body, w)
+            else:
+                _update_position(body, h)
+            lib.cpSpaceReindexShapesForBody(space, body)

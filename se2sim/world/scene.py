@@ -56,6 +56,7 @@ class Scene:
         self._space = self.space._space
         self._robot = self.robot._body
         self._movable = [(body._body, _reach_of(ob)) for body, ob in self.movable]
+        self._last_poses: tuple[list[tuple[float, float, float, float]], SE2] | None = None
 
     def _make_space(self) -> pymunk.Space:
         space = pymunk.Space()
@@ -149,13 +150,17 @@ class Scene:
         """Poses ``(k,)`` of the movable obstacles, in config order."""
         if not self.movable:
             return SE2.identity(shape=(0,))
-        rot, trans = [], []
+        state: list[tuple[float, float, float, float]] = []
         for body, _ in self._movable:
             # pymunk keeps (cos, sin) of each body: taken as they are, no trigonometry
             r, p = lib.cpBodyGetRotation(body), lib.cpBodyGetPosition(body)
-            rot.append(complex(r.x, r.y))
-            trans.append(complex(p.x, p.y))
-        return SE2._make(np.array(rot), np.array(trans))
+            state.append((r.x, r.y, p.x, p.y))
+        if self._last_poses is not None and self._last_poses[0] == state:
+            return self._last_poses[1]  # (an SE2 is immutable: nothing moved, share it)
+        poses = SE2._make(np.array([complex(c, s) for c, s, _, _ in state]),
+                          np.array([complex(x, y) for _, _, x, y in state]))
+        self._last_poses = (state, poses)
+        return poses
 
     def place_robot(self, x: float, y: float, angle: float) -> None:
         """Put the robot at rest at ``(x, y)`` [m] with pymunk angle ``angle`` [rad]."""

@@ -38,8 +38,6 @@ from __future__ import annotations
 import cmath
 import math
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, NamedTuple, Protocol, cast
 
@@ -61,8 +59,9 @@ UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected bac
 #: How this world resolves contacts, stored in every recording (``se2sim.schema``): bump it
 #: with any change to the drive, the scene or the solver settings that moves a contact
 #: step's result, so that ``replay.check`` of an older recording expects the difference.
-#: 2: se2sim 0.2 (a Python velocity function); 3: se2sim 0.3 (the capped-joint drive).
-CONTACT_MODEL = 3
+#: 2: se2sim 0.2 (a Python velocity function); 3: se2sim 0.3.0 (the capped-joint drive);
+#: 4: se2sim 0.3.1 (contacts kept over a calm step, so pymunk may solve them in another order).
+CONTACT_MODEL = 4
 
 
 @dataclass(frozen=True)
@@ -139,13 +138,16 @@ class World:
         self._max_substeps = max(self.config.substeps, math.ceil(
             self.config.max_step_travel / self.config.max_substep_motion))
         self._contact = _ContactLog()
-        with _raising_swallowed_errors():  # pymunk's queries run Python callbacks
+        with _RaiseSwallowedErrors():  # pymunk's queries run Python callbacks
             self._scene = self._new_scene()
             self._scene.check_obstacles()
         self._pose = SE2.identity()
         self._angle = 0.0  # pymunk's unwrapped robot angle [rad]
         self._robot_placed = True  # whether pymunk's robot is at the pose (skips defer it)
         self._obstacles_at_rest: bool | None = True  # None: not known, read pymunk
+        # No contact pymunk caches carries an impulse (a fresh scene, or the last simulated
+        # step touched nothing and moved no obstacle): the next one need not forget them.
+        self._calm = True
         self._obstacle_poses = self._scene.obstacle_poses()
         self._broken: str | None = None
         self.step_count = 0
@@ -183,6 +185,7 @@ class World:
         adds and removes run only when you call ``space.step`` yourself."""
         self._place_robot()
         self._obstacles_at_rest = None
+        self._calm = False
         return self._scene.space
 
     def obstacle_poses(self) -> SE2:
@@ -197,7 +200,7 @@ class World:
         T = SE2.identity() if T_world_robot is None else T_world_robot
         _check_single_pose("T_world_robot", T)
         T = _on_group(T)
-        with _raising_swallowed_errors():  # pymunk's queries run Python callbacks
+        with _RaiseSwallowedErrors():  # pymunk's queries run Python callbacks
             scene = self._new_scene()
             scene.place_robot(T.x, T.y, T.theta)
             overlap = scene.deepest_overlap()
@@ -215,6 +218,7 @@ class World:
             self._angle = T.theta  # pymunk's unwrapped robot angle
             self._robot_placed = True
             self._obstacles_at_rest = True
+            self._calm = True
             self._obstacle_poses = scene.obstacle_poses()
             self.step_count = 0
             self.time = 0.0
@@ -320,7 +324,8 @@ class World:
             self._pose = SE2.from_xytheta(x, y, angle)
             self._angle = angle
             return 0.0
-        snapped = angle0 + _wrap(commanded.theta - angle0)
+        r = cast(complex, commanded._rot)
+        snapped = angle0 + _wrap(math.atan2(r.imag, r.real) - angle0)
         snap_error = max(abs(x - end.real), abs(y - end.imag), abs(_wrap(angle - snapped)))
         if not snap_error <= self.config.collision_slop:
             # pymunk did not get there though nothing stopped it: trust where it is (a
@@ -348,27 +353,29 @@ class World:
         scene = self._scene
         self._place_robot()
         n = max(cfg.substeps, math.ceil(travel / cfg.max_substep_motion))
-        if not self._obstacles_at_rest:  # a sliding obstacle moves no more per substep
+        at_rest = self._obstacles_at_rest
+        if not at_rest:  # a sliding obstacle moves no more per substep
             n = max(n, math.ceil(scene.obstacle_speed() * cfg.dt / cfg.max_substep_motion))
         n = min(n, self._max_substeps)
         h = cfg.dt / (n + SETTLE_SUBSTEPS)
         # A light obstacle squeezed between the robot (or another obstacle) and a wall is
         # where sequential impulses converge slowest: twice the iterations, and at least
         # SQUEEZE_ITERATIONS, when the robot may touch one or one is moving.
-        squeeze = bool(scene.movable) and (not self._obstacles_at_rest or scene.movable_within(
+        squeeze = bool(scene.movable) and (not at_rest or scene.movable_within(
             start, travel + self._radius + cfg.max_substep_motion))
         scene.set_iterations(max(2 * cfg.solver_iterations, SQUEEZE_ITERATIONS) if squeeze
                              else cfg.solver_iterations)
         contact = self._contact
         contact.clear(scene.robot)
-        with _raising_swallowed_errors():
+        with _RaiseSwallowedErrors():
             scene.drive.run(start.real, start.imag, self._angle, displacement, turn, n,
                             SETTLE_SUBSTEPS, h, cfg.collision_slop, contact.read_held,
-                            squeeze)
+                            squeeze, forget=not self._calm)
         if scene.movable:
             # nothing moves faster than the fastest legal command drives the robot
             self._obstacles_at_rest = scene.settle_obstacles(cfg.max_step_travel / cfg.dt)
             self._obstacle_poses = scene.obstacle_poses()
+        self._calm = bool(at_rest and self._obstacles_at_rest) and not contact.touched
         return n + SETTLE_SUBSTEPS
 
 
@@ -427,20 +434,26 @@ _NO_NORMAL = np.zeros(2)
 _NO_NORMAL.flags.writeable = False
 
 
-@contextmanager
-def _raising_swallowed_errors() -> Iterator[None]:
+class _RaiseSwallowedErrors:
     """Raise, once the block is done, the first exception that a Python callback called
     from C raised inside it: cffi prints such exceptions (pymunk's trampolines' and
-    ours, a Ctrl-C among them) as unraisable and swallows them."""
-    caught: list[BaseException | None] = []
-    hook = sys.unraisablehook
-    sys.unraisablehook = lambda unraisable: caught.append(unraisable.exc_value)
-    try:
-        yield
-    finally:
-        sys.unraisablehook = hook
-    if caught and caught[0] is not None:
-        raise caught[0]
+    ours, a Ctrl-C among them) as unraisable and swallows them. (A class: a generator
+    context manager costs a few µs per simulated step.)"""
+
+    __slots__ = ("_caught", "_hook")
+
+    def __enter__(self) -> None:
+        self._caught: list[BaseException | None] = []
+        self._hook = sys.unraisablehook
+        sys.unraisablehook = self._catch
+
+    def _catch(self, unraisable: Any) -> None:
+        self._caught.append(unraisable.exc_value)
+
+    def __exit__(self, exc_type: object, *_: object) -> None:
+        sys.unraisablehook = self._hook
+        if exc_type is None and self._caught and self._caught[0] is not None:
+            raise self._caught[0]
 
 
 def _check_single_pose(name: str, T: Any) -> tuple[complex, complex]:
