@@ -328,3 +328,17 @@ def unit_from_matrix(R: np.ndarray) -> Scalar:
 
 def allclose(a: Scalar, b: Scalar, atol: float) -> bool:
     return bool(np.all(np.abs(np.asarray(a) - np.asarray(b)) <= atol))
+
+
+def parts_equal(a: Scalar, b: Scalar) -> bool:
+    """Whether two group parts (Python complex or arrays) have one shape and equal values."""
+    if type(a) is complex and type(b) is complex:
+        return a == b
+    return bool(np.shape(a) == np.shape(b) and np.array_equal(a, b))
+
+
+def parts_key(a: Scalar) -> Any:
+    """A hashable value of a group part, equal for ``parts_equal`` parts."""
+    if type(a) is complex:
+        return a
+    return (np.shape(a), tuple(np.ravel(a).tolist()))

@@ -329,6 +329,18 @@ class SE2:
             self._trans, other._trans, atol
         )
 
+    # -- value semantics ------------------------------------------------------------------
+    def __eq__(self, other: object) -> bool:
+        """Exact equality: the same shape and bit-equal parts (``allclose`` for a
+        tolerance). A batch compares as a whole (one bool)."""
+        if not isinstance(other, SE2):
+            return NotImplemented
+        return c.parts_equal(self._rot, other._rot) and c.parts_equal(self._trans,
+                                                                      other._trans)
+
+    def __hash__(self) -> int:
+        return hash((c.parts_key(self._rot), c.parts_key(self._trans)))
+
     # -- batch protocol -------------------------------------------------------------------
     def __len__(self) -> int:
         if not isinstance(self._rot, np.ndarray):

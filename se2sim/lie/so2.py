@@ -122,6 +122,17 @@ class SO2:
         """Whether every element is within ``atol`` of ``other`` (as unit complex numbers)."""
         return c.allclose(self._z, other._z, atol)
 
+    # -- value semantics ------------------------------------------------------------------
+    def __eq__(self, other: object) -> bool:
+        """Exact equality: the same shape and bit-equal rotations (``allclose`` for a
+        tolerance). A batch compares as a whole (one bool)."""
+        if not isinstance(other, SO2):
+            return NotImplemented
+        return c.parts_equal(self._z, other._z)
+
+    def __hash__(self) -> int:
+        return hash(c.parts_key(self._z))
+
     # -- batch protocol -------------------------------------------------------------------
     def __len__(self) -> int:
         if not isinstance(self._z, np.ndarray):

@@ -1,0 +1,421 @@
+"""``PoseReachEnv``: bring the robot (or its camera) to a goal pose with delta commands, in
+the pymunk world of ``se2sim.World``.
+
+## Description
+
+A robot in a walled 4 m × 4 m arena (``se2sim.world.WorldConfig``) is moved each step by
+one delta command ``Δ``, read in the env's ``frame``: ``T @ Δ`` (body), ``Δ @ T`` (world:
+a rotation swings the robot about the world origin, as in the lecture) or the
+world-aligned frame at the robot (translate along world axes, turn in place). In free
+space the step lands exactly on that group formula; against walls and obstacles pymunk
+resolves the contact. The episode ends when the controlled frame (the robot, or the camera
+for ``target="camera"``) is within 5 cm and 0.1 rad of the goal.
+
+## Presets (registered by ``import envs``)
+
+| id | frame | target | motion | obstacles | max steps |
+| --- | --- | --- | --- | --- | --- |
+| ``se2sim/PoseReach-v0`` | body | robot | holonomic | none | 150 |
+| ``se2sim/PoseReachWorld-v0`` | world | robot | holonomic | none | 150 |
+| ``se2sim/PoseReachAligned-v0`` | aligned | robot | holonomic | none | 150 |
+| ``se2sim/CameraReach-v0`` | body (of the camera) | camera | holonomic | none | 150 |
+| ``se2sim/PoseReachObstacles-v0`` | body | robot | holonomic | 2 fixed, 2 movable | 200 |
+| ``se2sim/Park-v0`` | body | robot | unicycle | none | 200 |
+
+## Action space
+
+``Box(-1, 1, (3,), float32)``: ``a`` scaled by ``action_limits`` (default
+``(0.05 m, 0.05 m, 0.1 rad)``) into a twist ``ξ = a ⊙ limits`` for one step, and the
+command is ``Δ = Exp(ξ)`` in ``frame`` (for ``a = (0, 0, 1)`` a pure turn by 0.1 rad). For
+``motion="unicycle"`` (a differential-drive robot): ``Box(-1, 1, (2,), float32)`` =
+``(v, ω)`` scaled by ``action_limits`` (default ``(0.05 m, 0.1 rad)`` per step) and
+``Δ = Exp(v, 0, ω)``: an arc, never sideways. Values outside ``[-1, 1]`` are clipped;
+a NaN or infinite value, or a wrong shape, is a ``ValueError`` naming the action (and the
+episode goes on as if that step had not been asked for).
+
+## Observation space
+
+``Box(float32)`` with finite bounds (``±`` the arena's diagonal plus the camera mount for
+positions, ``±1`` for cosines and sines, ``[0, 1]`` for the contact flag):
+
+| index | observation | frame |
+| --- | --- | --- |
+| 0–3 | goal ``(x, y, cos Δθ, sin Δθ)`` as the actions read it | ``frame`` (*) |
+| 4–7 | world: the robot's pose ``(x, y, cos θ, sin θ)`` | world |
+| +0 | obstacles: contact in the last step (0 or 1) | — |
+| +1–2 | obstacles: the contact normal (robot → obstacle) | robot |
+| +3… | obstacles: each obstacle's centre ``(x, y)``, in config order | robot |
+
+(*) body: ``C⁻¹ G``; aligned: ``(t_G − t_C, r_C⁻¹ r_G)``; world: ``G C⁻¹`` (``C`` the
+controlled frame, ``G`` the goal; see ``envs.task``).
+
+Why the world-frame variant needs more: under ``Δ @ T`` the goal offset ``G C⁻¹`` alone
+evolves Markov (``E' = E Δ⁻¹``), but the position error ``|t_G − t_C|`` that the reward and
+the success test use also depends on where the robot is (a turn swings it about the world
+origin by ``|t_C|`` times the angle): without the robot's world pose the same observation
+can need different actions. The cost to a learner: a twice larger observation and an
+action whose translation must cancel the swing of its own rotation (see
+``benchmarks/bench_learn.py`` for the measured steps to success).
+
+With ``goal_env=True`` the observation is a ``Dict``: ``observation`` (the robot's world
+pose ``(x, y, cos θ, sin θ)``, plus the obstacle part), ``achieved_goal`` (the controlled
+frame's world pose) and ``desired_goal`` (the goal's), each ``(x, y, cos θ, sin θ)``;
+``compute_reward(achieved, desired, info)`` takes batches ``(..., 4)`` as hindsight replay
+relabels them.
+
+## Rewards
+
+Dense (default): ``−(d_pos + 0.5 · d_θ)`` per step [m, rad]; sparse: ``−1`` per step, ``0``
+on success.
+
+## Starting state
+
+The robot and the goal are drawn from ``self.np_random``: uniform over the arena, heading
+uniform, the robot footprint's circle at least 5 cm from every wall and obstacle, the goal
+not already reached. ``reset(options={"start": SE2, "goal": SE2})`` sets either instead
+(the goal is the controlled frame's goal pose).
+
+## Episode end
+
+``terminated`` on success (``info["is_success"]``); ``truncated`` only by the time limit
+(``max_episode_steps`` of the preset).
+
+## Info
+
+``is_success``, ``position_error`` [m], ``heading_error`` [rad], ``contact``,
+``substeps`` (0: the world proved the step free and skipped the physics), and the exact
+float64 poses ``T_world_robot``, ``T_world_camera``, ``T_world_goal`` (``se2sim.SE2``).
+
+## Rendering
+
+``render_mode="rgb_array"``: an ``(H, W, 3)`` uint8 top view drawn with Pillow (no
+display, no window system); ``"human"`` shows the same frames in a matplotlib window.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from envs import task
+from envs.sampling import sample_pose
+from se2sim.lie import SE2
+from se2sim.motion import Frame, Target
+from se2sim.world import StepResult, World, WorldConfig
+
+MOTIONS = ("holonomic", "unicycle")
+HOLONOMIC_LIMITS = (0.05, 0.05, 0.1)  # [m, m, rad] per step
+UNICYCLE_LIMITS = (0.05, 0.1)  # [m, rad] per step
+
+
+class PoseReachEnv(gym.Env[Any, np.ndarray]):
+    """Reach a goal pose with delta commands (see the module docstring for the spaces,
+    rewards and presets).
+
+    ``frame``: ``"body"``, ``"world"`` or ``"aligned"``; ``target``: ``"robot"`` or
+    ``"camera"``; ``obstacles``: use ``WorldConfig()``'s obstacles (default: none);
+    ``motion``: ``"holonomic"`` or ``"unicycle"`` (body frame, robot target only);
+    ``reward_type``: ``"dense"`` or ``"sparse"``; ``goal_env``: dict observations for
+    hindsight replay; ``world_config``: the arena instead (walls required: the observation
+    bounds come from it); ``action_limits``: the per-step scale of each action component;
+    ``recorder``: an observer of the world (e.g. ``se2sim.record.Recorder``; the goal is
+    drawn too).
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}  # noqa: RUF012
+
+    def __new__(cls, *args: Any, **kwargs: Any) -> PoseReachEnv:
+        # gymnasium and stable-baselines3 take an env with ``compute_reward`` for a goal env:
+        # only the dict-observation form has it
+        if kwargs.get("goal_env") and cls is PoseReachEnv:
+            cls = PoseReachGoalEnv
+        return super().__new__(cls)
+
+    def __init__(self, *, frame: str = "body", target: str = "robot", obstacles: bool = False,
+                 motion: str = "holonomic", reward_type: str = "dense",
+                 goal_env: bool = False, render_mode: str | None = None,
+                 world_config: WorldConfig | None = None,
+                 action_limits: tuple[float, ...] | None = None,
+                 recorder: Any = None) -> None:
+        self.frame = Frame.parse(frame, "frame")
+        self.target = Target.parse(target, "target")
+        if motion not in MOTIONS:
+            raise ValueError(f"motion must be one of {MOTIONS}, got {motion!r}")
+        if motion == "unicycle" and (self.frame is not Frame.BODY
+                                     or self.target is not Target.ROBOT):
+            raise ValueError("motion='unicycle' drives the robot in its body frame: frame "
+                             f"must be 'body' and target 'robot', got {frame!r}, {target!r}")
+        if reward_type not in task.REWARD_TYPES:
+            raise ValueError(f"reward_type must be one of {task.REWARD_TYPES}, "
+                             f"got {reward_type!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of "
+                             f"{self.metadata['render_modes']}, got {render_mode!r}")
+        if world_config is None:
+            world_config = WorldConfig() if obstacles else WorldConfig(obstacles=())
+        elif not isinstance(world_config, WorldConfig):
+            raise ValueError(f"world_config must be a WorldConfig, got "
+                             f"{type(world_config).__name__}")
+        if not world_config.walls:
+            raise ValueError("world_config must have walls: the observation bounds are "
+                             "the arena's")
+        self.motion = motion
+        self.reward_type = reward_type
+        self.goal_env = bool(goal_env) or isinstance(self, PoseReachGoalEnv)
+        self.render_mode = render_mode
+        self.world_config = world_config
+        self.action_limits = _checked_limits(action_limits, motion, world_config)
+        self.recorder = recorder
+        self._frame_name = self.frame.value
+        self._camera = self.target is Target.CAMERA
+        self._unicycle = motion == "unicycle"
+        self._with_obstacles = bool(world_config.obstacles)
+        self._world: World | None = None
+        self.T_robot_camera = world_config.camera.mount().T_robot_camera
+        self._build_spaces()
+        self._goal = SE2.identity()
+        self._goal_parts = (1.0 + 0j, 0j)
+        self._renderer: Any = None
+        self._trail: list[tuple[float, float]] = []
+        self._last: StepResult | None = None  # the last step's result
+
+    # -- spaces ---------------------------------------------------------------------------
+    def _build_spaces(self) -> None:
+        w, h = self.world_config.arena
+        # no position in the world, nor any difference of two, is farther than this [m]
+        reach = math.hypot(w, h) + 2.0 * abs(complex(self.T_robot_camera._trans))
+        pose_low = [-reach, -reach, -1.0, -1.0]
+        extra_low: list[float] = []
+        if self._with_obstacles:
+            extra_low = [0.0, -1.0, -1.0] + [-reach] * (2 * len(self.world_config.obstacles))
+        n_act = 2 if self._unicycle else 3
+        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
+        if self.goal_env:
+            obs_low = np.array(pose_low + extra_low, np.float32)
+            goal_box = spaces.Box(np.array(pose_low, np.float32), -np.array(pose_low,
+                                                                            np.float32))
+            obs_high = -obs_low
+            if self._with_obstacles:
+                obs_high[4] = 1.0  # the contact flag's range is [0, 1]
+            self.observation_space: spaces.Space[Any] = spaces.Dict({
+                "observation": spaces.Box(obs_low, obs_high, dtype=np.float32),
+                "achieved_goal": goal_box,
+                "desired_goal": goal_box,
+            })
+            return
+        low = pose_low + (pose_low if self.frame is Frame.WORLD else []) + extra_low
+        low_arr = np.array(low, np.float32)
+        high_arr = -low_arr
+        if self._with_obstacles:
+            high_arr[len(low) - len(extra_low)] = 1.0
+        self.observation_space = spaces.Box(low_arr, high_arr, dtype=np.float32)
+        self._obs_low, self._obs_high = low_arr, high_arr
+
+    # -- episode --------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        super().reset(seed=seed)
+        options = options or {}
+        unknown = set(options) - {"start", "goal"}
+        if unknown:
+            raise ValueError(f"options: unknown keys {sorted(unknown)} (allowed: 'start', "
+                             "'goal')")
+        config, rng = self.world_config, self.np_random
+        start = options.get("start")
+        if start is None:
+            start = sample_pose(config, rng)
+        elif not isinstance(start, SE2) or start.shape != ():
+            raise ValueError("options['start'] must be a single SE2 pose (T_world_robot)")
+        goal = options.get("goal")
+        if goal is not None and (not isinstance(goal, SE2) or goal.shape != ()):
+            raise ValueError("options['goal'] must be a single SE2 pose (the controlled "
+                             "frame's goal in the world)")
+        if self._world is None:
+            self._world = World(config, recorder=self.recorder, start=start)
+        else:
+            self._world.reset(start)
+        while goal is None:
+            T_goal_robot = sample_pose(config, rng)
+            goal = T_goal_robot @ self.T_robot_camera if self._camera else T_goal_robot
+            r, t = self._controlled_parts()
+            d_pos, d_heading = task.errors(r, t, goal._rot, goal._trans)
+            if task.is_success(d_pos, d_heading):
+                goal = None  # already there: draw again
+        self._goal = goal
+        self._goal_parts = (complex(goal._rot), complex(goal._trans))
+        if self.recorder is not None:
+            self.recorder.log_goal(goal)
+        self._last = None
+        self._trail = [(start.x, start.y)]
+        info = self._info(*self._errors(), contact=False, substeps=0)
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        if self._world is None:
+            raise RuntimeError("call reset() before step()")
+        xi = self._twist(action)
+        result = self._world.step(SE2.exp(xi), self.frame, self.target)
+        self._last = result
+        t = complex(result.pose._trans)
+        self._trail.append((t.real, t.imag))
+        d_pos, d_heading = self._errors()
+        reward = float(task.reward(self.reward_type, d_pos, d_heading))
+        success = bool(task.is_success(d_pos, d_heading))
+        info = self._info(d_pos, d_heading, result.contact, result.substeps)
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), reward, success, False, info
+
+    def _twist(self, action: Any) -> np.ndarray:
+        """The step's twist ``ξ`` ``(3,)`` [m, m, rad] for ``action``, clipped to the box;
+        ``ValueError`` naming the action for a wrong shape or a non-finite value."""
+        shape = self.action_space.shape
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be a numeric array of shape {shape}, "
+                             f"got {action!r}") from None
+        if a.shape != shape:
+            raise ValueError(f"action must have shape {shape}, got {a.shape}")
+        values = a.tolist()
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"action must be finite, got {values}")
+        limits = self.action_limits
+        clipped = [min(max(v, -1.0), 1.0) * lim for v, lim in zip(values, limits, strict=True)]
+        if self._unicycle:
+            return np.array([clipped[0], 0.0, clipped[1]])
+        return np.array(clipped)
+
+    # -- what the agent sees --------------------------------------------------------------
+    def _controlled_parts(self) -> tuple[complex, complex]:
+        assert self._world is not None
+        T = self._world.camera_pose if self._camera else self._world.pose
+        return complex(T._rot), complex(T._trans)
+
+    def _errors(self) -> tuple[float, float]:
+        r, t = self._controlled_parts()
+        return task.errors(r, t, *self._goal_parts)
+
+    def _obstacle_part(self) -> list[float]:
+        assert self._world is not None
+        r_inv = complex(self._world.pose._rot).conjugate()
+        t = complex(self._world.pose._trans)
+        last = self._last
+        if last is not None and last.contact:
+            n = r_inv * complex(*last.contact_normal.tolist())
+            out = [1.0, n.real, n.imag]
+        else:
+            out = [0.0, 0.0, 0.0]
+        movable = iter(self._world.obstacle_poses().translation.tolist())
+        for ob in self.world_config.obstacles:
+            x, y = next(movable) if ob.movable else (ob.x, ob.y)
+            p = r_inv * (complex(x, y) - t)
+            out += [p.real, p.imag]
+        return out
+
+    def _observation(self) -> Any:
+        assert self._world is not None
+        robot = self._world.pose
+        r_robot, t_robot = complex(robot._rot), complex(robot._trans)
+        extra = self._obstacle_part() if self._with_obstacles else []
+        if self.goal_env:
+            r, t = self._controlled_parts()
+            gr, gt = self._goal_parts
+            return {
+                "observation": np.array([t_robot.real, t_robot.imag, r_robot.real,
+                                         r_robot.imag, *extra], np.float32),
+                "achieved_goal": np.array([t.real, t.imag, r.real, r.imag], np.float32),
+                "desired_goal": np.array([gt.real, gt.imag, gr.real, gr.imag], np.float32),
+            }
+        r, t = self._controlled_parts()
+        er, et = task.goal_in_frame(self._frame_name, r, t, *self._goal_parts)
+        values = [et.real, et.imag, er.real, er.imag]
+        if self.frame is Frame.WORLD:
+            values += [t_robot.real, t_robot.imag, r_robot.real, r_robot.imag]
+        obs = np.array(values + extra, np.float32)
+        return np.clip(obs, self._obs_low, self._obs_high) if extra else obs
+
+    def _info(self, d_pos: float, d_heading: float, contact: bool,
+              substeps: int) -> dict[str, Any]:
+        assert self._world is not None
+        return {
+            "is_success": bool(task.is_success(d_pos, d_heading)),
+            "position_error": d_pos,
+            "heading_error": d_heading,
+            "contact": contact,
+            "substeps": substeps,
+            "T_world_robot": self._world.pose,
+            "T_world_camera": self._world.camera_pose,
+            "T_world_goal": self._goal,
+        }
+
+    # -- rendering ------------------------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode: pass "
+                            "render_mode='rgb_array' or 'human' to gym.make")
+            return None
+        if self._world is None:
+            raise RuntimeError("call reset() before render()")
+        from envs.render import Renderer  # Pillow, only when drawn
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.world_config)
+        frame = self._renderer.draw(self._world.pose, self._world.camera_pose, self._goal,
+                                    self._trail, self._world.obstacle_poses(),
+                                    bool(self._last is not None and self._last.contact))
+        if self.render_mode == "human":
+            self._renderer.show(frame, self.metadata["render_fps"])
+            return None
+        return frame
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+class PoseReachGoalEnv(PoseReachEnv):
+    """``PoseReachEnv(goal_env=True)``: dict observations and ``compute_reward`` for
+    hindsight experience replay (what ``PoseReachEnv(..., goal_env=True)`` returns)."""
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        """As ``PoseReachEnv.step``, with the reward that ``compute_reward`` gives for the
+        observation's float32 goal vectors (hindsight replay relabels with it; it differs
+        from the float64 reward by float32 rounding, < 1e-6)."""
+        obs, _, terminated, truncated, info = super().step(action)
+        reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))
+        return obs, reward, terminated, truncated, info
+
+    def compute_reward(self, achieved_goal: Any, desired_goal: Any, info: Any) -> Any:
+        """The reward for achieved and desired goals ``(..., 4)`` = ``(x, y, cos θ, sin θ)``
+        (batches as hindsight replay relabels them; ``info`` is not used): float64 of
+        shape ``(...)``."""
+        r, t = task.pose_parts(achieved_goal)
+        r_goal, t_goal = task.pose_parts(desired_goal)
+        d_pos, d_heading = task.errors(r, t, r_goal, t_goal)
+        return task.reward(self.reward_type, d_pos, d_heading)
+
+
+def _checked_limits(limits: tuple[float, ...] | None, motion: str,
+                    config: WorldConfig) -> tuple[float, ...]:
+    """The per-step action scale, checked against the world's delta limits."""
+    default = UNICYCLE_LIMITS if motion == "unicycle" else HOLONOMIC_LIMITS
+    if limits is None:
+        limits = default
+    values = tuple(float(v) for v in limits)
+    if len(values) != len(default) or not all(math.isfinite(v) and v > 0 for v in values):
+        raise ValueError(f"action_limits must be {len(default)} positive finite numbers "
+                         f"[m, m, rad][-{len(default)}:], got {limits!r}")
+    translation = math.hypot(*values[:-1]) if motion == "holonomic" else values[0]
+    if translation > config.max_delta_translation or values[-1] > config.max_delta_rotation:
+        raise ValueError(f"action_limits {values} exceed the world's per-step limits "
+                         f"(max_delta_translation {config.max_delta_translation} m, "
+                         f"max_delta_rotation {config.max_delta_rotation} rad)")
+    return values
