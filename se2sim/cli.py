@@ -1,4 +1,5 @@
-"""The ``se2sim`` command: demo, list, run NAME, replay FILE, bench.
+"""The ``se2sim`` command: demo, list, run NAME, replay FILE, train ENV_ID, eval MODEL ENV_ID,
+bench.
 
 Errors a user can cause (an unknown scenario, a missing or broken file) end with a one-line
 message on stderr and exit code 2, never a traceback.
@@ -142,6 +143,48 @@ def _view(path: Path) -> None:
     print(f"started the rerun viewer on {path}")
 
 
+def cmd_train(args: argparse.Namespace) -> int:
+    try:
+        from envs import train
+    except ImportError as err:
+        return _fail(f"the envs package is not importable ({err})")
+    try:
+        result = train.train(args.env_id, algo=args.algo, steps=args.steps, seed=args.seed,
+                             out=Path(args.out), eval_every=args.eval_every)
+    except (ValueError, RuntimeError) as err:
+        return _fail(str(err))
+    except OSError as err:
+        return _fail(f"cannot write to {args.out}: {err.strerror or err}")
+    reached = (f"reached 95% at {result.steps_to_target} steps"
+               if result.steps_to_target is not None else "did not reach the target")
+    print(f"{args.algo} on {args.env_id}: success {result.final_success:.0%} on "
+          f"{len(train.EVAL_SEEDS)} evaluation seeds after {result.curve[-1][0]} steps "
+          f"({reached}), {result.wall_seconds:.0f} s")
+    _print_outputs([p for p in (result.model_path, result.curve_path, result.figure_path,
+                                result.recording_path) if p is not None])
+    return 0
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    try:
+        from envs import train
+    except ImportError as err:
+        return _fail(f"the envs package is not importable ({err})")
+    try:
+        ev = train.evaluate(args.model, args.env_id, algo=args.algo)
+    except (ValueError, RuntimeError) as err:
+        return _fail(str(err))
+    print(f"{args.model} on {args.env_id}: {ev}")
+    return 0
+
+
+def _positive(text: str) -> int:
+    value = _seed(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("must be ≥ 1, got 0")
+    return value
+
+
 def cmd_bench(_: argparse.Namespace) -> int:
     root = Path(__file__).resolve().parent.parent / "benchmarks"
     scripts = sorted(root.glob("bench_*.py"))
@@ -177,6 +220,21 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--plot", metavar="PNG", help="draw the trajectory with its frames")
     rp.add_argument("--view", action="store_true", help="open the rerun viewer")
     rp.set_defaults(func=cmd_replay)
+    tr = sub.add_parser("train", help="train an agent on an env (extra 'rl')")
+    tr.add_argument("env_id", help="e.g. se2sim/PoseReach-v0 (see envs.PRESETS)")
+    tr.add_argument("--algo", choices=("ppo", "sac"), default="ppo")
+    tr.add_argument("--steps", type=_positive, default=60_000, help="env steps (default 60000)")
+    tr.add_argument("--seed", type=_seed, default=0, help="training seed (≥ 0)")
+    tr.add_argument("--eval-every", type=_positive, default=4096,
+                    help="env steps between evaluations on the 100 seeds (default 4096)")
+    tr.add_argument("--out", default="logs", help="output folder (default: logs)")
+    tr.set_defaults(func=cmd_train)
+    ev = sub.add_parser("eval", help="evaluate a saved model on the 100 evaluation seeds")
+    ev.add_argument("model", help="a .zip written by se2sim train")
+    ev.add_argument("env_id")
+    ev.add_argument("--algo", choices=("ppo", "sac"), default=None,
+                    help="only for a model without its .json side file")
+    ev.set_defaults(func=cmd_eval)
     sub.add_parser("bench", help="run the benchmarks (source checkout)").set_defaults(
         func=cmd_bench)
     return parser

@@ -256,3 +256,26 @@ def recording_figure(recording: Any, path: str | Path, *, max_frames: int = 60) 
                        zorder=4, label="contact" if e == 0 else None)
     ax.legend(loc="upper right", fontsize=8)
     return save(fig, path)
+
+
+def learning_curve(curves: dict[str, Sequence[tuple[int, float]]], path: str | Path, *,
+                   title: str, target: float | None = None) -> Path:
+    """Success rate against env steps, one line per entry of ``curves`` (label → points
+    ``(env steps, success rate in [0, 1])``), with the ``target`` rate dashed; saved to
+    ``path`` (PNG, PDF or SVG by its suffix)."""
+    fig, (ax,) = new_figure(panel_size=(6.4, 4.0))
+    for label, points in curves.items():
+        if points:
+            steps, rates = zip(*points, strict=True)
+            ax.plot(steps, [100.0 * r for r in rates], marker="o", markersize=3, label=label)
+    if target is not None:
+        ax.axhline(100.0 * target, color="0.4", linestyle="--", linewidth=1,
+                   label=f"target {target:.0%}")
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("success on the evaluation seeds [%]")
+    ax.set_ylim(-2, 102)
+    ax.set_xlim(left=0)
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title, fontsize=10)
+    ax.legend(loc="lower right", fontsize=9)
+    return save(fig, path)

@@ -1,0 +1,221 @@
+"""Train and evaluate agents on the pose-reaching envs with stable-baselines3 (extra ``rl``:
+``pip install -e ".[rl]"``).
+
+``train`` runs PPO or SAC with the hyperparameters below, evaluates the deterministic
+policy every ``eval_every`` env steps on the ``EVAL_SEEDS`` (100 fixed episodes, never used
+in training), keeps the model and the learning curve on disk as it goes (a crash loses at
+most one evaluation interval), and at the end draws the curve and records one evaluation
+episode to rerun. ``evaluate`` re-runs a saved model on the same seeds.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import envs  # (registers the ids)
+
+ALGOS = ("ppo", "sac")
+EVAL_SEEDS = tuple(range(10_000, 10_100))
+#: The hyperparameters, per algorithm (tuned on PoseReach-v0; 64-64 MLPs, one torch thread).
+HYPERPARAMETERS: dict[str, dict[str, Any]] = {
+    "ppo": {"n_steps": 256, "batch_size": 256, "n_epochs": 10, "learning_rate": 1e-3,
+            "gamma": 0.98, "gae_lambda": 0.95, "policy_kwargs": {"net_arch": [64, 64]}},
+    "sac": {"learning_rate": 1e-3, "buffer_size": 100_000, "learning_starts": 1000,
+            "batch_size": 256, "gamma": 0.98, "tau": 0.02, "train_freq": 1,
+            "gradient_steps": 1, "policy_kwargs": {"net_arch": [64, 64]}},
+}
+PPO_ENVS = 8  # PPO collects from this many envs at once (SAC from one)
+
+
+def _sb3() -> Any:
+    try:
+        import stable_baselines3
+        import torch
+    except ImportError as err:
+        raise RuntimeError(f"training needs the 'rl' extra ({err.name} is missing): "
+                           "pip install -e '.[rl]'") from None
+    torch.set_num_threads(1)  # a 64-64 MLP: threads cost more than they give
+    return stable_baselines3
+
+
+def _algo_class(algo: str) -> Any:
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    return getattr(_sb3(), algo.upper())
+
+
+def _check_env_id(env_id: str) -> None:
+    if env_id not in gym.registry:
+        known = ", ".join(envs.PRESETS)
+        raise ValueError(f"unknown env id {env_id!r} (known: {known})")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The deterministic policy on ``seeds``: ``successes`` and ``steps`` per episode."""
+
+    seeds: tuple[int, ...]
+    successes: np.ndarray
+    steps: np.ndarray
+
+    @property
+    def success_rate(self) -> float:
+        return float(np.mean(self.successes))
+
+    def __str__(self) -> str:
+        return (f"success {self.success_rate:.0%} on {len(self.seeds)} seeds, "
+                f"{float(np.mean(self.steps)):.1f} steps per episode")
+
+
+def evaluate_policy(predict: Callable[[np.ndarray], np.ndarray], env_id: str,
+                    seeds: Sequence[int] = EVAL_SEEDS) -> Evaluation:
+    """Run ``predict`` (a batch of observations → a batch of actions) once from
+    ``reset(seed=s)`` for each seed, all episodes side by side in one vector env."""
+    _check_env_id(env_id)
+    n = len(seeds)
+    vec = gym.vector.SyncVectorEnv([lambda: gym.make(env_id) for _ in range(n)],
+                                   autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+    obs, _ = vec.reset(seed=list(seeds))
+    done = np.zeros(n, bool)
+    successes = np.zeros(n, bool)
+    steps = np.zeros(n, np.int64)
+    while not done.all():
+        obs, _, terminated, truncated, _ = vec.step(predict(obs))
+        steps += ~done
+        successes |= terminated & ~done
+        done |= terminated | truncated
+    vec.close()
+    return Evaluation(tuple(seeds), successes, steps)
+
+
+def evaluate(model_path: str | Path, env_id: str, algo: str | None = None,
+             seeds: Sequence[int] = EVAL_SEEDS) -> Evaluation:
+    """Load a model saved by ``train`` (its algorithm from the side file ``.json``, or
+    ``algo``) and evaluate it on ``seeds``."""
+    path = Path(model_path)
+    if not path.is_file():
+        raise ValueError(f"model {path}: no such file")
+    meta = path.with_suffix(".json")
+    if algo is None and meta.is_file():
+        algo = json.loads(meta.read_text())["algo"]
+    if algo is None:
+        raise ValueError(f"model {path}: no {meta.name} beside it, pass algo ('ppo' or 'sac')")
+    model = _algo_class(algo).load(path, device="cpu")
+    return evaluate_policy(lambda obs: model.predict(obs, deterministic=True)[0], env_id, seeds)
+
+
+@dataclass
+class TrainResult:
+    """What ``train`` wrote and measured: the curve is ``(env steps, success rate)``."""
+
+    env_id: str
+    algo: str
+    seed: int
+    model_path: Path
+    curve_path: Path
+    figure_path: Path | None = None
+    recording_path: Path | None = None
+    curve: list[tuple[int, float]] = field(default_factory=list)
+    wall_seconds: float = 0.0
+    steps_to_target: int | None = None  # the first evaluation at or above the target
+
+    @property
+    def final_success(self) -> float:
+        return self.curve[-1][1] if self.curve else math.nan
+
+
+def train(env_id: str, algo: str = "ppo", steps: int = 60_000, seed: int = 0,
+          out: str | Path = "logs", eval_every: int = 4096, target: float = 0.95,
+          stop_at_target: bool = False, progress: bool = True, record: bool = True,
+          figure: bool = True) -> TrainResult:
+    """Train ``algo`` on ``env_id`` for ``steps`` env steps (or until the success rate on
+    the evaluation seeds reaches ``target``, with ``stop_at_target``); see the module
+    docstring for what is written under ``out``."""
+    _check_env_id(env_id)
+    algo_class = _algo_class(algo)
+    for name, value, low in (("steps", steps, 1), ("seed", seed, 0),
+                             ("eval_every", eval_every, 1)):
+        if not isinstance(value, int) or isinstance(value, bool) or value < low:
+            raise ValueError(f"{name} must be an integer ≥ {low}, got {value!r}")
+    if not 0.0 < target <= 1.0:
+        raise ValueError(f"target must be a success rate in (0, 1], got {target!r}")
+    from stable_baselines3.common.env_util import make_vec_env
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    name = f"{env_id.split('/')[-1]}-{algo}-s{seed}"
+    result = TrainResult(env_id, algo, seed, out / f"{name}.zip", out / f"{name}.csv")
+    n_envs = PPO_ENVS if algo == "ppo" else 1
+    venv = make_vec_env(env_id, n_envs=n_envs, seed=seed)
+    model = algo_class("MlpPolicy", venv, seed=seed, device="cpu", verbose=0,
+                       **HYPERPARAMETERS[algo])
+    result.model_path.with_suffix(".json").write_text(json.dumps(
+        {"algo": algo, "env_id": env_id, "seed": seed, "hyperparameters": HYPERPARAMETERS[algo]},
+        indent=1))
+    bar = _progress_bar(steps, f"{algo} on {env_id}", progress)
+    start = time.perf_counter()
+    with result.curve_path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["env_steps", "success_rate", "mean_episode_steps", "wall_seconds"])
+        while model.num_timesteps < steps:
+            before = model.num_timesteps
+            model.learn(min(eval_every, steps - before), reset_num_timesteps=False)
+            bar.update(model.num_timesteps - before)
+            ev = evaluate_policy(lambda obs: model.predict(obs, deterministic=True)[0],
+                                 env_id)
+            wall = time.perf_counter() - start
+            result.curve.append((model.num_timesteps, ev.success_rate))
+            writer.writerow([model.num_timesteps, ev.success_rate,
+                             float(np.mean(ev.steps)), round(wall, 3)])
+            f.flush()
+            model.save(result.model_path)  # a crash keeps the last evaluated model
+            bar.set_postfix(success=f"{ev.success_rate:.0%}")
+            if result.steps_to_target is None and ev.success_rate >= target:
+                result.steps_to_target = model.num_timesteps
+                if stop_at_target:
+                    break
+    bar.close()
+    result.wall_seconds = time.perf_counter() - start
+    venv.close()
+    if figure:
+        from se2sim import plot
+
+        result.figure_path = plot.learning_curve(
+            {f"{algo.upper()} seed {seed}": result.curve}, out / f"{name}.png",
+            title=f"{env_id}: success on {len(EVAL_SEEDS)} evaluation seeds", target=target)
+    if record:
+        result.recording_path = record_episode(model, env_id, out / f"{name}.rrd")
+    return result
+
+
+def record_episode(model: Any, env_id: str, path: Path, seed: int = EVAL_SEEDS[0]) -> Path:
+    """One deterministic episode of ``model`` from ``reset(seed=seed)``, recorded to
+    ``path`` (an ``.rrd`` with the goal; ``se2sim replay --check`` re-runs it)."""
+    from se2sim.record import Recorder
+
+    with Recorder(env_id.split("/")[-1], path=path) as rec:
+        env = gym.make(env_id, recorder=rec)
+        obs, _ = env.reset(seed=seed)
+        while True:
+            action = model.predict(obs, deterministic=True)[0]
+            obs, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+        env.close()
+    return path
+
+
+def _progress_bar(total: int, desc: str, enabled: bool) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="step", disable=not enabled, dynamic_ncols=True)
