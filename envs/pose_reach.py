@@ -42,6 +42,7 @@ positions, ``±1`` for cosines and sines, ``[0, 1]`` for the contact flag):
 | --- | --- | --- |
 | 0–3 | goal ``(x, y, cos Δθ, sin Δθ)`` as the actions read it | ``frame`` (*) |
 | 4–7 | world: the robot's pose ``(x, y, cos θ, sin θ)`` | world |
+| 4–8 | unicycle: ``(ρ, cos α, sin α, cos β, sin β)``, the goal in polar form | robot |
 | +0 | obstacles: contact in the last step (0 or 1) | — |
 | +1–2 | obstacles: the contact normal (robot → obstacle) | robot |
 | +3… | obstacles: each obstacle's centre ``(x, y)``, in config order | robot |
@@ -208,10 +209,14 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
             })
             return
         low = pose_low + (pose_low if self.frame is Frame.WORLD else []) + extra_low
+        if self._unicycle:  # (ρ, cos α, sin α, cos β, sin β)
+            low += [0.0, -1.0, -1.0, -1.0, -1.0]
         low_arr = np.array(low, np.float32)
         high_arr = -low_arr
         if self._with_obstacles:
             high_arr[len(low) - len(extra_low)] = 1.0
+        if self._unicycle:
+            high_arr[4] = reach
         self.observation_space = spaces.Box(low_arr, high_arr, dtype=np.float32)
         self._obs_low, self._obs_high = low_arr, high_arr
 
@@ -338,6 +343,9 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         values = [et.real, et.imag, er.real, er.imag]
         if self.frame is Frame.WORLD:
             values += [t_robot.real, t_robot.imag, r_robot.real, r_robot.imag]
+        elif self._unicycle:
+            rho, bearing, beta = task.polar(er, et)
+            values += [rho, bearing.real, bearing.imag, beta.real, beta.imag]
         obs = np.array(values + extra, np.float32)
         return np.clip(obs, self._obs_low, self._obs_high) if extra else obs
 

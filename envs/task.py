@@ -39,6 +39,20 @@ def goal_in_frame(frame: str, r: Any, t: Any, r_goal: Any, t_goal: Any) -> tuple
     return r_delta, t_goal - r_delta * t
 
 
+def polar(r_offset: Any, t_offset: Any) -> tuple[Any, Any, Any]:
+    """The goal offset in polar form, for a unicycle: the distance ``ρ`` [m], the goal's
+    bearing ``e^{iα}`` from the heading, and the goal heading relative to that bearing
+    ``e^{iβ}`` (``β = Δθ − α``; both unit complex; ``α = 0`` at ``ρ = 0``). The polar
+    go-to-pose law is linear in ``(ρ, α, β)``; a policy learns it from these far sooner
+    than from ``(x, y, Δθ)``."""
+    rho = np.abs(t_offset) if not isinstance(t_offset, complex) else abs(t_offset)
+    if isinstance(t_offset, complex):
+        bearing = t_offset / rho if rho > 0.0 else 1.0 + 0j
+    else:
+        bearing = np.where(rho > 0.0, t_offset / np.where(rho > 0.0, rho, 1.0), 1.0 + 0j)
+    return rho, bearing, r_offset * bearing.conjugate()
+
+
 def errors(r: Any, t: Any, r_goal: Any, t_goal: Any) -> tuple[Any, Any]:
     """Position error [m] and heading error in [0, π] [rad] of ``(r, t)`` against the goal."""
     turn = r.conjugate() * r_goal

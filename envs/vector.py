@@ -464,6 +464,13 @@ class PoseReachVectorEnv(gym.vector.VectorEnv):
             obs[:, 5] = robot._trans.imag
             obs[:, 6] = robot._rot.real
             obs[:, 7] = robot._rot.imag
+        elif self._unicycle:  # the goal in polar form
+            rho, bearing, beta = task.polar(er, et)
+            obs[:, 4] = rho
+            obs[:, 5] = bearing.real
+            obs[:, 6] = bearing.imag
+            obs[:, 7] = beta.real
+            obs[:, 8] = beta.imag
         return obs, d_pos, d_heading, success
 
     def _info(self, success: np.ndarray, d_pos: np.ndarray,
