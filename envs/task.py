@@ -46,6 +46,7 @@ def polar(r_offset: Any, t_offset: Any) -> tuple[Any, Any, Any]:
     go-to-pose law is linear in ``(ρ, α, β)``; a policy learns it from these far sooner
     than from ``(x, y, Δθ)``."""
     rho = np.abs(t_offset) if not isinstance(t_offset, complex) else abs(t_offset)
+    bearing: Any
     if isinstance(t_offset, complex):
         bearing = t_offset / rho if rho > 0.0 else 1.0 + 0j
     else:
