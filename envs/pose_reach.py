@@ -42,6 +42,7 @@ positions, ``±1`` for cosines and sines, ``[0, 1]`` for the contact flag):
 | --- | --- | --- |
 | 0–3 | goal ``(x, y, cos Δθ, sin Δθ)`` as the actions read it | ``frame`` (*) |
 | 4–7 | world: the robot's pose ``(x, y, cos θ, sin θ)`` | world |
+| 8–10 | world: ``ξ = Log(G C⁻¹)`` ``(vx, vy, ω)``, the screw that lands ``C`` on ``G`` | world |
 | 4–8 | unicycle: ``(ρ, cos α, sin α, cos β, sin β)``, the goal in polar form | robot |
 | +0 | obstacles: contact in the last step (0 or 1) | — |
 | +1–2 | obstacles: the contact normal (robot → obstacle) | robot |
@@ -54,9 +55,12 @@ Why the world-frame variant needs more: under ``Δ @ T`` the goal offset ``G C�
 evolves Markov (``E' = E Δ⁻¹``), but the position error ``|t_G − t_C|`` that the reward and
 the success test use also depends on where the robot is (a turn swings it about the world
 origin by ``|t_C|`` times the angle): without the robot's world pose the same observation
-can need different actions. The cost to a learner: a twice larger observation and an
-action whose translation must cancel the swing of its own rotation (see
-``benchmarks/bench_learn.py`` for the measured steps to success).
+can need different actions. The cost to a learner: a larger observation, and an action
+whose translation must be matched to the swing of its own rotation (``|t_C|`` times the
+angle, up to 0.28 m a step against a 0.05 m translation limit): the screw that lands the
+robot on the goal is far from linear in ``G C⁻¹``. The observation therefore also carries
+that screw, ``Log(G C⁻¹)``; with it PPO reaches 95% in about 74 k steps instead of 178 k
+(one seed each; ``benchmarks/bench_learn.py`` measures three).
 
 With ``goal_env=True`` the observation is a ``Dict``: ``observation`` (the robot's world
 pose ``(x, y, cos θ, sin θ)``, plus the obstacle part), ``achieved_goal`` (the controlled
@@ -208,7 +212,8 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
                 "desired_goal": goal_box,
             })
             return
-        low = pose_low + (pose_low if self.frame is Frame.WORLD else []) + extra_low
+        twist_low = [-0.5 * math.pi * reach, -0.5 * math.pi * reach, -math.pi]
+        low = pose_low + (pose_low + twist_low if self.frame is Frame.WORLD else []) + extra_low
         if self._unicycle:  # (ρ, cos α, sin α, cos β, sin β)
             low += [0.0, -1.0, -1.0, -1.0, -1.0]
         low_arr = np.array(low, np.float32)
@@ -343,6 +348,7 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         values = [et.real, et.imag, er.real, er.imag]
         if self.frame is Frame.WORLD:
             values += [t_robot.real, t_robot.imag, r_robot.real, r_robot.imag]
+            values += SE2._make(er, et).log().tolist()
         elif self._unicycle:
             rho, bearing, beta = task.polar(er, et)
             values += [rho, bearing.real, bearing.imag, beta.real, beta.imag]

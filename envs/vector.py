@@ -459,11 +459,12 @@ class PoseReachVectorEnv(gym.vector.VectorEnv):
         obs[:, 1] = et.imag
         obs[:, 2] = er.real
         obs[:, 3] = er.imag
-        if self._obs_dim == 8:  # world frame: the robot's pose too
+        if self._frame_name == "world":  # the robot's pose and the screw to the goal
             obs[:, 4] = robot._trans.real
             obs[:, 5] = robot._trans.imag
             obs[:, 6] = robot._rot.real
             obs[:, 7] = robot._rot.imag
+            obs[:, 8:] = SE2._make(er, et).log()
         elif self._unicycle:  # the goal in polar form
             rho, bearing, beta = task.polar(er, et)
             obs[:, 4] = rho

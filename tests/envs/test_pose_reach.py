@@ -140,9 +140,12 @@ def test_the_observation_is_the_goal_as_the_actions_frame_reads_it() -> None:
         obs, _ = env.reset(seed=0, options={"start": start, "goal": goal})
         expected = np.array([E.x, E.y, math.cos(E.theta), math.sin(E.theta)], np.float32)
         np.testing.assert_allclose(obs[:4], expected, atol=1e-6)
-        if frame == "world":  # plus the robot's world pose
-            np.testing.assert_allclose(obs[4:], [0.1, -0.2, math.cos(0.7), math.sin(0.7)],
+        if frame == "world":  # plus the robot's world pose and the screw Log(G C⁻¹)
+            np.testing.assert_allclose(obs[4:8], [0.1, -0.2, math.cos(0.7), math.sin(0.7)],
                                        atol=1e-6)
+            np.testing.assert_allclose(obs[8:], goal.lminus(start), atol=1e-6)
+            landed = SE2.exp(goal.lminus(start)) @ start  # the screw lands on the goal
+            assert landed.allclose(goal, atol=1e-12)
 
 
 def test_the_obstacle_observation_carries_the_contact_and_the_obstacles() -> None:
