@@ -100,7 +100,7 @@ display, no window system); ``"human"`` shows the same frames in a matplotlib wi
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -199,6 +199,7 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
             extra_low = [0.0, -1.0, -1.0] + [-reach] * (2 * len(self.world_config.obstacles))
         n_act = 2 if self._unicycle else 3
         self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
+        self._action_shape = (n_act,)
         if self.goal_env:
             obs_low = np.array(pose_low + extra_low, np.float32)
             goal_box = spaces.Box(np.array(pose_low, np.float32), -np.array(pose_low,
@@ -251,8 +252,7 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         while goal is None:
             T_goal_robot = sample_pose(config, rng)
             goal = T_goal_robot @ self.T_robot_camera if self._camera else T_goal_robot
-            r, t = self._controlled_parts()
-            d_pos, d_heading = task.errors(r, t, goal._rot, goal._trans)
+            d_pos, d_heading = task.errors(*self._controlled_parts(), goal._rot, goal._trans)
             if task.is_success(d_pos, d_heading):
                 goal = None  # already there: draw again
         self._goal = goal
@@ -261,61 +261,101 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
             self.recorder.log_goal(goal)
         self._last = None
         self._trail = [(start.x, start.y)]
-        info = self._info(*self._errors(), contact=False, substeps=0)
+        obs, info = self._observe(self._world.pose, False, 0)
         if self.render_mode == "human":
             self.render()
-        return self._observation(), info
+        return obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        if self._world is None:
+        world = self._world
+        if world is None:
             raise RuntimeError("call reset() before step()")
-        xi = self._twist(action)
-        result = self._world.step(SE2.exp(xi), self.frame, self.target)
+        result = world.step(SE2.exp(self._twist(action)), self.frame, self.target)
         self._last = result
-        t = complex(result.pose._trans)
+        t = cast(complex, result.pose._trans)
         self._trail.append((t.real, t.imag))
-        d_pos, d_heading = self._errors()
-        reward = float(task.reward(self.reward_type, d_pos, d_heading))
-        success = bool(task.is_success(d_pos, d_heading))
-        info = self._info(d_pos, d_heading, result.contact, result.substeps)
+        obs, info = self._observe(result.pose, result.contact, result.substeps)
+        reward = task.reward(self.reward_type, info["position_error"], info["heading_error"])
         if self.render_mode == "human":
             self.render()
-        return self._observation(), reward, success, False, info
+        return obs, reward, info["is_success"], False, info
 
-    def _twist(self, action: Any) -> np.ndarray:
-        """The step's twist ``ξ`` ``(3,)`` [m, m, rad] for ``action``, clipped to the box;
+    def _twist(self, action: Any) -> tuple[float, float, float]:
+        """The step's twist ``ξ`` [m, m, rad] for ``action``, clipped to the box;
         ``ValueError`` naming the action for a wrong shape or a non-finite value."""
-        shape = self.action_space.shape
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be a numeric array of shape {shape}, "
-                             f"got {action!r}") from None
-        if a.shape != shape:
-            raise ValueError(f"action must have shape {shape}, got {a.shape}")
-        values = a.tolist()
+        shape = self._action_shape
+        if type(action) is np.ndarray and action.shape == shape:
+            values = action.tolist()
+        else:
+            try:
+                a = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"action must be a numeric array of shape {shape}, "
+                                 f"got {action!r}") from None
+            if a.shape != shape:
+                raise ValueError(f"action must have shape {shape}, got {a.shape}")
+            values = a.tolist()
         if not all(map(math.isfinite, values)):
             raise ValueError(f"action must be finite, got {values}")
-        limits = self.action_limits
-        clipped = [min(max(v, -1.0), 1.0) * lim for v, lim in zip(values, limits, strict=True)]
+        clipped = [-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in values]
         if self._unicycle:
-            return np.array([clipped[0], 0.0, clipped[1]])
-        return np.array(clipped)
+            v_limit, w_limit = self.action_limits
+            return (clipped[0] * v_limit, 0.0, clipped[1] * w_limit)
+        x_limit, y_limit, w_limit = self.action_limits
+        return (clipped[0] * x_limit, clipped[1] * y_limit, clipped[2] * w_limit)
 
     # -- what the agent sees --------------------------------------------------------------
     def _controlled_parts(self) -> tuple[complex, complex]:
         assert self._world is not None
         T = self._world.camera_pose if self._camera else self._world.pose
-        return complex(T._rot), complex(T._trans)
+        return cast(complex, T._rot), cast(complex, T._trans)
 
-    def _errors(self) -> tuple[float, float]:
-        r, t = self._controlled_parts()
-        return task.errors(r, t, *self._goal_parts)
+    def _observe(self, T_world_robot: SE2, contact: bool,
+                 substeps: int) -> tuple[Any, dict[str, Any]]:
+        """The observation and the info for the robot at ``T_world_robot`` (one pass)."""
+        r_robot, t_robot = cast(complex, T_world_robot._rot), cast(complex, T_world_robot._trans)
+        T_world_camera = T_world_robot @ self.T_robot_camera
+        if self._camera:
+            r, t = cast(complex, T_world_camera._rot), cast(complex, T_world_camera._trans)
+        else:
+            r, t = r_robot, t_robot
+        gr, gt = self._goal_parts
+        d_pos, d_heading = task.errors(r, t, gr, gt)
+        info = {
+            "is_success": d_pos < task.SUCCESS_DISTANCE and d_heading < task.SUCCESS_HEADING,
+            "position_error": d_pos,
+            "heading_error": d_heading,
+            "contact": contact,
+            "substeps": substeps,
+            "T_world_robot": T_world_robot,
+            "T_world_camera": T_world_camera,
+            "T_world_goal": self._goal,
+        }
+        extra = self._obstacle_part(r_robot, t_robot) if self._with_obstacles else []
+        if self.goal_env:
+            return {
+                "observation": np.array([t_robot.real, t_robot.imag, r_robot.real,
+                                         r_robot.imag, *extra], np.float32),
+                "achieved_goal": np.array([t.real, t.imag, r.real, r.imag], np.float32),
+                "desired_goal": np.array([gt.real, gt.imag, gr.real, gr.imag], np.float32),
+            }, info
+        er, et = task.goal_in_frame(self._frame_name, r, t, gr, gt)
+        values = [et.real, et.imag, er.real, er.imag]
+        if self.frame is Frame.WORLD:
+            values += [t_robot.real, t_robot.imag, r_robot.real, r_robot.imag]
+            values += SE2._make(er, et).log().tolist()
+        elif self._unicycle:
+            rho, bearing, beta = task.polar(er, et)
+            values += [rho, bearing.real, bearing.imag, beta.real, beta.imag]
+        if extra:
+            return np.clip(np.array(values + extra, np.float32), self._obs_low,
+                           self._obs_high), info
+        return np.array(values, np.float32), info
 
-    def _obstacle_part(self) -> list[float]:
+    def _obstacle_part(self, r_robot: complex, t_robot: complex) -> list[float]:
+        """Contact flag, contact normal and the obstacles' centres, in the robot frame."""
         assert self._world is not None
-        r_inv = complex(self._world.pose._rot).conjugate()
-        t = complex(self._world.pose._trans)
+        r_inv = r_robot.conjugate()
         last = self._last
         if last is not None and last.contact:
             n = r_inv * complex(*last.contact_normal.tolist())
@@ -325,49 +365,9 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         movable = iter(self._world.obstacle_poses().translation.tolist())
         for ob in self.world_config.obstacles:
             x, y = next(movable) if ob.movable else (ob.x, ob.y)
-            p = r_inv * (complex(x, y) - t)
+            p = r_inv * (complex(x, y) - t_robot)
             out += [p.real, p.imag]
         return out
-
-    def _observation(self) -> Any:
-        assert self._world is not None
-        robot = self._world.pose
-        r_robot, t_robot = complex(robot._rot), complex(robot._trans)
-        extra = self._obstacle_part() if self._with_obstacles else []
-        if self.goal_env:
-            r, t = self._controlled_parts()
-            gr, gt = self._goal_parts
-            return {
-                "observation": np.array([t_robot.real, t_robot.imag, r_robot.real,
-                                         r_robot.imag, *extra], np.float32),
-                "achieved_goal": np.array([t.real, t.imag, r.real, r.imag], np.float32),
-                "desired_goal": np.array([gt.real, gt.imag, gr.real, gr.imag], np.float32),
-            }
-        r, t = self._controlled_parts()
-        er, et = task.goal_in_frame(self._frame_name, r, t, *self._goal_parts)
-        values = [et.real, et.imag, er.real, er.imag]
-        if self.frame is Frame.WORLD:
-            values += [t_robot.real, t_robot.imag, r_robot.real, r_robot.imag]
-            values += SE2._make(er, et).log().tolist()
-        elif self._unicycle:
-            rho, bearing, beta = task.polar(er, et)
-            values += [rho, bearing.real, bearing.imag, beta.real, beta.imag]
-        obs = np.array(values + extra, np.float32)
-        return np.clip(obs, self._obs_low, self._obs_high) if extra else obs
-
-    def _info(self, d_pos: float, d_heading: float, contact: bool,
-              substeps: int) -> dict[str, Any]:
-        assert self._world is not None
-        return {
-            "is_success": bool(task.is_success(d_pos, d_heading)),
-            "position_error": d_pos,
-            "heading_error": d_heading,
-            "contact": contact,
-            "substeps": substeps,
-            "T_world_robot": self._world.pose,
-            "T_world_camera": self._world.camera_pose,
-            "T_world_goal": self._goal,
-        }
 
     # -- rendering ------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:

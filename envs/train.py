@@ -116,7 +116,9 @@ def evaluate(model_path: str | Path, env_id: str, algo: str | None = None,
 
 @dataclass
 class TrainResult:
-    """What ``train`` wrote and measured: the curve is ``(env steps, success rate)``."""
+    """What ``train`` wrote and measured: the curve is ``(env steps, success rate)`` at
+    each evaluation, ``learn_seconds`` the wall seconds spent learning up to each one (the
+    evaluations excluded), ``wall_seconds`` the whole run's."""
 
     env_id: str
     algo: str
@@ -126,6 +128,7 @@ class TrainResult:
     figure_path: Path | None = None
     recording_path: Path | None = None
     curve: list[tuple[int, float]] = field(default_factory=list)
+    learn_seconds: list[float] = field(default_factory=list)
     wall_seconds: float = 0.0
     steps_to_target: int | None = None  # the first evaluation at or above the target
 
@@ -166,17 +169,22 @@ def train(env_id: str, algo: str = "ppo", steps: int = 60_000, seed: int = 0,
     start = time.perf_counter()
     with result.curve_path.open("w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["env_steps", "success_rate", "mean_episode_steps", "wall_seconds"])
+        writer.writerow(["env_steps", "success_rate", "mean_episode_steps", "learn_seconds",
+                         "wall_seconds"])
+        learning = 0.0
         while model.num_timesteps < steps:
             before = model.num_timesteps
+            tic = time.perf_counter()
             model.learn(min(eval_every, steps - before), reset_num_timesteps=False)
+            learning += time.perf_counter() - tic
             bar.update(model.num_timesteps - before)
             ev = evaluate_policy(lambda obs: model.predict(obs, deterministic=True)[0],
                                  env_id)
             wall = time.perf_counter() - start
             result.curve.append((model.num_timesteps, ev.success_rate))
+            result.learn_seconds.append(learning)
             writer.writerow([model.num_timesteps, ev.success_rate,
-                             float(np.mean(ev.steps)), round(wall, 3)])
+                             float(np.mean(ev.steps)), round(learning, 3), round(wall, 3)])
             f.flush()
             model.save(result.model_path)  # a crash keeps the last evaluated model
             bar.set_postfix(success=f"{ev.success_rate:.0%}")

@@ -127,23 +127,27 @@ class SE2:
     @classmethod
     def exp(cls, xi: ArrayLike) -> SE2:
         """Exponential map of tangent vectors ``xi = (vx, vy, ω)`` ``(..., 3)`` [m, m, rad]."""
-        arr = xi if type(xi) is np.ndarray and xi.dtype == np.float64 else \
-            c.as_float_array("xi", xi)
-        if arr.shape == (3,):
+        if (type(xi) is tuple and len(xi) == 3 and type(xi[0]) is float
+                and type(xi[1]) is float and type(xi[2]) is float):
+            vx, vy, w = xi  # a tuple of three floats: no array at all
+        else:
+            arr = xi if type(xi) is np.ndarray and xi.dtype == np.float64 else \
+                c.as_float_array("xi", xi)
+            if arr.shape != (3,):
+                arr = np.ascontiguousarray(c.as_float_array("xi", arr))  # (a complex view)
+                c.check_shape("xi", arr, (3,))
+                return cls._make(*c.exp_batch(arr))
             vx, vy, w = arr.tolist()
-            if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(w)):
-                raise ValueError(f"xi must be finite, got {arr}")
-            # Inline single-pose path (the formulas of c.exp_batch, no calls).
-            a = 0.5 * w
-            sin_a = math.sin(a)
-            half = complex(math.cos(a), sin_a)
-            out = object.__new__(cls)
-            out._rot = half * half
-            out._trans = complex(vx, vy) * half * (sin_a / a if a != 0.0 else 1.0)
-            return out
-        arr = np.ascontiguousarray(c.as_float_array("xi", arr))  # for the complex view in it
-        c.check_shape("xi", arr, (3,))
-        return cls._make(*c.exp_batch(arr))
+        if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(w)):
+            raise ValueError(f"xi must be finite, got {xi!r}")
+        # Inline single-pose path (the formulas of c.exp_batch, no calls).
+        a = 0.5 * w
+        sin_a = math.sin(a)
+        half = complex(math.cos(a), sin_a)
+        out = object.__new__(cls)
+        out._rot = half * half
+        out._trans = complex(vx, vy) * half * (sin_a / a if a != 0.0 else 1.0)
+        return out
 
     @classmethod
     def stack(cls, poses: Sequence[SE2], axis: int = 0) -> SE2:
