@@ -38,25 +38,57 @@ class Scene:
     """A pymunk ``Space`` holding the arena walls, the obstacles and the robot.
 
     ``drive`` moves the robot; ``on_robot_contact`` is called when a contact of the robot
-    begins (pymunk's ``begin``: once per new contact, not per substep).
+    begins (pymunk's ``begin``: once per new contact, not per substep). ``renew`` brings a
+    used scene back to the state of a freshly built one, cheaper than building it.
     """
 
     def __init__(self, config: WorldConfig, on_robot_contact: CollisionCallback) -> None:
         self.config = config
         self.space = self._make_space()
+        self._space = self.space._space
         self.labels: dict[pymunk.Shape, str] = {}
-        self.movable: list[tuple[pymunk.Body, Obstacle]] = []
+        #: False once someone else may have changed the space (``World.space``): then only
+        #: a new scene is a fresh one
+        self.reusable = True
         self._build_walls()
-        self._build_obstacles()
-        self.robot, self.robot_shape = self._build_robot()
-        self.drive = Drive(self.space, self.robot, config.robot.radius,
-                           [body for body, _ in self.movable])
+        self._build_fixed_obstacles()
+        self._build_dynamic()
         self.space.on_collision(ROBOT_TYPE, None, begin=on_robot_contact)
         self.space.step(0.0)  # runs pymunk's one-time body checks; a zero step moves nothing
-        self._space = self.space._space
+
+    def _build_dynamic(self) -> None:
+        """The movable obstacles (config order), the robot and the drive, added to the space
+        in the order a fresh scene adds them (the order of pymunk's arrays and of its
+        dynamic tree decides the order in which contacts and joints are solved)."""
+        self.movable: list[tuple[pymunk.Body, Obstacle]] = []
+        self._movable_parts: list[Any] = []
+        self._build_movable_obstacles()
+        self.robot, self.robot_shape = self._build_robot()
+        self.drive = Drive(self.space, self.robot, self.config.robot.radius,
+                           [body for body, _ in self.movable])
         self._robot = self.robot._body
         self._movable = [(body._body, _reach_of(ob)) for body, ob in self.movable]
         self._last_poses: tuple[list[tuple[float, float, float, float]], SE2] | None = None
+
+    def renew(self) -> None:
+        """Back to a freshly built scene's state: the robot, the movable obstacles (at their
+        configured poses) and the drive rebuilt, the fixed shapes and the space kept.
+
+        Nothing the space solved survives: taking the dynamic shapes out drops every cached
+        contact (static shapes never touch each other), the new joints start with no
+        accumulated impulse, and the dynamic tree and pymunk's body, shape and joint arrays
+        are refilled from empty in a fresh scene's order. (``tests/world`` checks that
+        episodes after a renewal match those in new scenes bit for bit.)"""
+        if not self.reusable:
+            raise RuntimeError("this scene's space may have been changed from outside: "
+                               "build a new Scene")
+        drive = self.drive
+        self.space.remove(drive.pivot, drive.gear, drive.control, self.robot_shape,
+                          self.robot, *self._movable_parts)
+        for shape in [part for part in self._movable_parts if isinstance(part, pymunk.Shape)]:
+            del self.labels[shape]
+        self._build_dynamic()
+        self.space.step(0.0)
 
     def _make_space(self) -> pymunk.Space:
         space = pymunk.Space()
@@ -91,18 +123,24 @@ class Scene:
             corners = _corners(SE2.from_xytheta(x, y, 0.0), (sx, sy))
             self._add_static(pymunk.Poly(self.space.static_body, corners), label, 0.5)
 
-    def _build_obstacles(self) -> None:
+    def _build_fixed_obstacles(self) -> None:
         for i, ob in enumerate(self.config.obstacles):
-            label = f"obstacle {i} ({'movable ' if ob.movable else ''}{ob.shape})"
-            pose = SE2.from_xytheta(ob.x, ob.y, ob.theta)
-            if not ob.movable:
-                if ob.shape == "box":
-                    shape: pymunk.Shape = pymunk.Poly(self.space.static_body,
-                                                      _corners(pose, ob.size))
-                else:
-                    shape = pymunk.Circle(self.space.static_body, ob.radius, (ob.x, ob.y))
-                self._add_static(shape, label, ob.friction)
+            if ob.movable:
                 continue
+            label = f"obstacle {i} ({ob.shape})"
+            if ob.shape == "box":
+                pose = SE2.from_xytheta(ob.x, ob.y, ob.theta)
+                shape: pymunk.Shape = pymunk.Poly(self.space.static_body,
+                                                  _corners(pose, ob.size))
+            else:
+                shape = pymunk.Circle(self.space.static_body, ob.radius, (ob.x, ob.y))
+            self._add_static(shape, label, ob.friction)
+
+    def _build_movable_obstacles(self) -> None:
+        for i, ob in enumerate(self.config.obstacles):
+            if not ob.movable:
+                continue
+            label = f"obstacle {i} (movable {ob.shape})"
             if ob.shape == "box":
                 moment = pymunk.moment_for_box(ob.mass, ob.size)
             else:
@@ -111,7 +149,7 @@ class Scene:
             body.position = (ob.x, ob.y)
             body.angle = ob.theta
             if ob.shape == "box":
-                shape = pymunk.Poly.create_box(body, ob.size)
+                shape: pymunk.Shape = pymunk.Poly.create_box(body, ob.size)
             else:
                 shape = pymunk.Circle(body, ob.radius)
             shape.friction = ob.friction
@@ -119,7 +157,9 @@ class Scene:
             shape.collision_type = MOVABLE_TYPE
             shape.filter = pymunk.ShapeFilter(categories=MOVABLE_CATEGORY)
             self.labels[shape] = label
-            self.space.add(body, shape, *self._floor_friction(body, ob.ground_friction))
+            parts: list[Any] = [body, shape, *self._floor_friction(body, ob.ground_friction)]
+            self.space.add(*parts)
+            self._movable_parts += parts
             self.movable.append((body, ob))
 
     def _floor_friction(self, body: pymunk.Body, mu: float) -> list[pymunk.Constraint]:

@@ -141,6 +141,9 @@ class World:
         with _RaiseSwallowedErrors():  # pymunk's queries run Python callbacks
             self._scene = self._new_scene()
             self._scene.check_obstacles()
+        # The last episode's scene, renewed by the next reset (cheaper than a new one); it
+        # stands by so that a failed reset leaves the current scene untouched.
+        self._spare: Scene | None = None
         self._pose = SE2.identity()
         self._angle = 0.0  # pymunk's unwrapped robot angle [rad]
         self._robot_placed = True  # whether pymunk's robot is at the pose (skips defer it)
@@ -186,6 +189,7 @@ class World:
         self._place_robot()
         self._obstacles_at_rest = None
         self._calm = False
+        self._scene.reusable = False  # a reset builds a new one
         return self._scene.space
 
     def obstacle_poses(self) -> SE2:
@@ -193,27 +197,37 @@ class World:
         return self._obstacle_poses
 
     def reset(self, T_world_robot: SE2 | None = None) -> SE2:
-        """Start an episode: a fresh physics scene, the robot at ``T_world_robot`` (default:
-        the origin), the movable obstacles at their configured poses, time at 0.
+        """Start an episode: a fresh physics scene (the last one renewed: ``Scene.renew``),
+        the robot at ``T_world_robot`` (default: the origin), the movable obstacles at
+        their configured poses, time at 0.
         ``ValueError`` if the robot would overlap something or lie outside the arena (the
         world is then left as it was)."""
         T = SE2.identity() if T_world_robot is None else T_world_robot
         _check_single_pose("T_world_robot", T)
         T = _on_group(T)
+        scene, self._spare = self._spare, None
         with _RaiseSwallowedErrors():  # pymunk's queries run Python callbacks
-            scene = self._new_scene()
+            if scene is None:
+                scene = self._new_scene()
+            else:
+                scene.renew()
             scene.place_robot(T.x, T.y, T.theta)
             overlap = scene.deepest_overlap()
         if overlap is not None:
+            self._spare = scene  # (renewed again next time)
             label, depth = overlap
             raise ValueError(f"T_world_robot = {T} overlaps the {label} by {depth:.3g} m")
         w, h = self.config.arena
         if self.config.walls and (abs(T.x) > 0.5 * w or abs(T.y) > 0.5 * h):
+            self._spare = scene
             raise ValueError(f"T_world_robot = {T} is outside the {w:g} m × {h:g} m arena "
                              "(centred on the origin)")
+        old, was_broken = self._scene, self._broken is not None
         try:  # from here on the world changes: a reset cut short leaves it broken
             self._broken = "a reset was interrupted"
             self._scene = scene
+            if old is not scene and old.reusable and not was_broken:
+                self._spare = old
             self._pose = T
             self._angle = T.theta  # pymunk's unwrapped robot angle
             self._robot_placed = True
