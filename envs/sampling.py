@@ -37,10 +37,16 @@ def sample_pose(config: WorldConfig, rng: np.random.Generator,
     ``MAX_TRIES`` draws find none (an arena too full for the robot)."""
     w, h = config.arena
     need = config.robot.radius + clearance
+    low = (-0.5 * w, -0.5 * h, -math.pi)
+    span = (0.5 * w - low[0], 0.5 * h - low[1], math.pi - low[2])
     for _ in range(MAX_TRIES):
-        x, y, theta = rng.uniform((-0.5 * w, -0.5 * h, -math.pi), (0.5 * w, 0.5 * h, math.pi))
-        if free_distance(config, float(x), float(y)) >= need:
-            return SE2.from_xytheta(float(x), float(y), float(theta))
+        # ``rng.uniform(low, high)``'s own formula ``low + (high − low) u``, on three doubles
+        # (the same draws, without its array arguments)
+        u = rng.random(3).tolist()
+        x, y, theta = (low[0] + span[0] * u[0], low[1] + span[1] * u[1],
+                       low[2] + span[2] * u[2])
+        if free_distance(config, x, y) >= need:
+            return SE2.from_xytheta(x, y, theta)
     raise RuntimeError(f"no pose with {clearance} m clearance for the robot (footprint radius "
                        f"{config.robot.radius:.3g} m) in {MAX_TRIES} draws: the arena "
                        f"{w:g} m × {h:g} m is too full")
