@@ -18,7 +18,11 @@ One run measures and prints, with a ``met`` / ``NOT MET`` line per goal:
    loop (it reads ``info``; an agent's policy is not what is measured). A census before the
    rounds (untimed, the same actions and seed) prints what fraction of PoseReach's steps
    skipped the physics (``info["substeps"] == 0``) and touched a wall.
-   Goal: PoseReach steps/s ≥ Pendulum's.
+   PoseReach runs twice: with the random agent, and with a **goal-directed agent**: the
+   scripted controller's actions, recorded closed loop from the same seed before timing and
+   replayed open loop (the world is deterministic: the same episodes, each ending on
+   success after ~40 steps, so it pays ~4× the resets), what a trained policy sends.
+   Goal: PoseReach steps/s ≥ Pendulum's, judged for each agent.
 2. **The native vector env**: ``gym.make_vec("se2sim/PoseReach-v0", num_envs=N)``
    (``envs.vector.PoseReachVectorEnv``: batched on ``se2sim.SE2``, physics-free, walls a
    clamp) at N = 1024 and 4096, against gymnasium's native numpy vector env of CartPole,
@@ -77,7 +81,8 @@ from importlib import metadata
 from typing import Any
 
 POSE_ID = "se2sim/PoseReach-v0"
-SINGLE = {"posereach": POSE_ID, "pendulum": "Pendulum-v1", "cartpole": "CartPole-v1"}
+SINGLE = {"posereach": POSE_ID, "posereach-agent": POSE_ID, "pendulum": "Pendulum-v1",
+          "cartpole": "CartPole-v1"}
 VEC_NS = (1024, 4096)
 VEC_GOAL_N = 4096
 GOAL_SINGLE = 1.0  # PoseReach steps/s ≥ 1 × Pendulum-v1's
@@ -121,14 +126,34 @@ def vec_steps(n: int, cycles: int) -> int:
 
 
 # -- the workers (each in its own process) ---------------------------------------------------
-def time_single(env_id: str, steps: int, inner: int) -> dict[str, Any]:
-    """``steps`` steps through ``gym.make(env_id)`` with pre-drawn actions, resets counted:
-    the median of ``inner`` repeats, each from ``reset(seed=0)``."""
+def _agent_actions(env: Any, steps: int) -> list[Any]:
+    """The scripted controller's actions over ``steps`` steps from ``reset(seed=SEED)``
+    (resets when an episode ends): replayed open loop they retrace the same episodes."""
+    from envs.controller import ScriptedController
+
+    controller = ScriptedController(env)
+    _, info = env.reset(seed=SEED)
+    actions = []
+    for _ in range(steps):
+        actions.append(controller(info))
+        _, _, terminated, truncated, info = env.step(actions[-1])
+        if terminated or truncated:
+            _, info = env.reset()
+    return actions
+
+
+def time_single(env_id: str, steps: int, inner: int, agent: bool = False) -> dict[str, Any]:
+    """``steps`` steps through ``gym.make(env_id)`` with pre-drawn actions (random, or the
+    scripted controller's with ``agent``), resets counted: the median of ``inner``
+    repeats, each from ``reset(seed=0)``."""
     gym = _gym()
     env = gym.make(env_id)
     env.reset(seed=SEED)
     env.action_space.seed(SEED)
-    actions = [env.action_space.sample() for _ in range(steps)]
+    if agent:
+        actions = _agent_actions(env, steps)
+    else:
+        actions = [env.action_space.sample() for _ in range(steps)]
     step, reset = env.step, env.reset
     for a in actions[:WARM_STEPS]:
         _, _, terminated, truncated, _ = step(a)
@@ -292,7 +317,7 @@ def census(steps: int) -> dict[str, Any]:
 def run_worker(name: str, args: argparse.Namespace) -> None:
     kind, _, key = name.partition(":")
     if kind == "single":
-        out = time_single(SINGLE[key], args.steps, args.inner)
+        out = time_single(SINGLE[key], args.steps, args.inner, agent=key.endswith("-agent"))
     elif kind == "vec":
         env, _, n = key.partition(":")
         out = time_vector(env, int(n), vec_steps(int(n), args.vec_cycles), args.inner)
@@ -415,19 +440,23 @@ def main(argv: list[str] | None = None) -> None:
           f" of steps skipped the physics (substeps == 0), {pose['contact'] / pose['steps']:.0%}"
           f" with contact; episodes ended: {pose['limits']} at the time limit, "
           f"{pose['successes']} by success")
-    print(f"   {'env':22s} {'µs/step':>8s} {'steps/s':>9s} {'resets':>7s} "
+    print(f"   {'env':30s} {'µs/step':>8s} {'steps/s':>9s} {'resets':>7s} "
           f"{'vs Pendulum-v1 [range]':>24s}")
     for key, env_id in SINGLE.items():
         name = f"single:{key}"
         wall = med(name)
         vs = "—" if key == "pendulum" else fmt(ratio(name, "single:pendulum"))
-        print(f"   {env_id:22s} {wall / args.steps * 1e6:8.1f} {args.steps / wall:9.0f} "
+        label = env_id + (" (agent)" if key.endswith("-agent") else "")
+        print(f"   {label:30s} {wall / args.steps * 1e6:8.1f} {args.steps / wall:9.0f} "
               f"{times[name][0]['resets']:7d} {vs:>24s}")
-    r = ratio("single:posereach", "single:pendulum")
-    line = (f"(1) PoseReach-v0 steps/s ≥ {GOAL_SINGLE:g}× Pendulum-v1's (gym.make): "
-            f"{fmt(r)} → {_met(r[0] >= GOAL_SINGLE)}")
-    print(f"   goal {line}\n")
-    goals.append(line)
+    for key, who in (("posereach", "a random agent"),
+                     ("posereach-agent", "a goal-directed agent")):
+        r = ratio(f"single:{key}", "single:pendulum")
+        line = (f"(1) PoseReach-v0 steps/s ≥ {GOAL_SINGLE:g}× Pendulum-v1's (gym.make), "
+                f"{who}: {fmt(r)} → {_met(r[0] >= GOAL_SINGLE)}")
+        print(f"   goal {line}")
+        goals.append(line)
+    print()
 
     # 2. vector env
     print(f"2. native vector envs (gym.make_vec), {N_BATCHES} pre-drawn action batches cycled; "
