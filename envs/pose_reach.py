@@ -99,6 +99,7 @@ display, no window system); ``"human"`` shows the same frames in a matplotlib wi
 
 from __future__ import annotations
 
+import cmath
 import math
 from typing import Any, cast
 
@@ -107,7 +108,7 @@ import numpy as np
 from gymnasium import spaces
 
 from envs import task
-from envs.sampling import sample_pose
+from envs.sampling import free_distance, sample_pose
 from se2sim.lie import SE2
 from se2sim.motion import Frame, Target
 from se2sim.world import StepResult, World, WorldConfig
@@ -165,6 +166,10 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         elif not isinstance(world_config, WorldConfig):
             raise ValueError(f"world_config must be a WorldConfig, got "
                              f"{type(world_config).__name__}")
+        elif obstacles and not world_config.obstacles:
+            raise ValueError("obstacles=True with a world_config that has none: put the "
+                             "obstacles in world_config (obstacles=True only picks "
+                             "WorldConfig()'s)")
         if not world_config.walls:
             raise ValueError("world_config must have walls: the observation bounds are "
                              "the arena's")
@@ -173,7 +178,8 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         self.goal_env = bool(goal_env) or isinstance(self, PoseReachGoalEnv)
         self.render_mode = render_mode
         self.world_config = world_config
-        self.action_limits = _checked_limits(action_limits, motion, world_config)
+        self.action_limits = _checked_limits(action_limits, motion, world_config, self.frame,
+                                             self.target is Target.CAMERA)
         self.recorder = recorder
         self._frame_name = self.frame.value
         self._camera = self.target is Target.CAMERA
@@ -213,16 +219,19 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
                 "desired_goal": goal_box,
             })
             return
-        twist_low = [-0.5 * math.pi * reach, -0.5 * math.pi * reach, -math.pi]
-        low = pose_low + (pose_low + twist_low if self.frame is Frame.WORLD else []) + extra_low
-        if self._unicycle:  # (ρ, cos α, sin α, cos β, sin β)
+        # in the order ``_observe`` writes them: the goal, the variant's part, the obstacles'
+        low, high = list(pose_low), [-v for v in pose_low]
+        if self.frame is Frame.WORLD:  # the robot's pose, then the screw (|v| ≤ π/2 |t|)
+            twist = [0.5 * math.pi * reach, 0.5 * math.pi * reach, math.pi]
+            low += pose_low + [-v for v in twist]
+            high += [-v for v in pose_low] + twist
+        elif self._unicycle:  # (ρ, cos α, sin α, cos β, sin β)
             low += [0.0, -1.0, -1.0, -1.0, -1.0]
-        low_arr = np.array(low, np.float32)
-        high_arr = -low_arr
-        if self._with_obstacles:
-            high_arr[len(low) - len(extra_low)] = 1.0
-        if self._unicycle:
-            high_arr[4] = reach
+            high += [reach, 1.0, 1.0, 1.0, 1.0]
+        if self._with_obstacles:  # contact flag in [0, 1], normal, centres
+            low += extra_low
+            high += [1.0] + [-v for v in extra_low[1:]]
+        low_arr, high_arr = np.array(low, np.float32), np.array(high, np.float32)
         self.observation_space = spaces.Box(low_arr, high_arr, dtype=np.float32)
         self._obs_low, self._obs_high = low_arr, high_arr
 
@@ -242,9 +251,8 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         elif not isinstance(start, SE2) or start.shape != ():
             raise ValueError("options['start'] must be a single SE2 pose (T_world_robot)")
         goal = options.get("goal")
-        if goal is not None and (not isinstance(goal, SE2) or goal.shape != ()):
-            raise ValueError("options['goal'] must be a single SE2 pose (the controlled "
-                             "frame's goal in the world)")
+        if goal is not None:
+            self._check_goal(goal)
         if self._world is None:
             self._world = World(config, recorder=self.recorder, start=start)
         else:
@@ -266,6 +274,20 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
             self.render()
         return obs, info
 
+    def _check_goal(self, goal: Any) -> None:
+        """``ValueError`` naming ``options['goal']`` unless it is one finite pose at which
+        the robot's origin (for a camera goal: the robot's under it) lies in the free arena
+        (not in a wall or an obstacle at its configured pose)."""
+        if not isinstance(goal, SE2) or goal.shape != ():
+            raise ValueError("options['goal'] must be a single SE2 pose (the controlled "
+                             "frame's goal in the world)")
+        if not (cmath.isfinite(complex(goal._rot)) and cmath.isfinite(complex(goal._trans))):
+            raise ValueError(f"options['goal'] must be finite, got {goal}")
+        robot_goal = goal @ self.T_robot_camera.inverse() if self._camera else goal
+        if not free_distance(self.world_config, robot_goal.x, robot_goal.y) >= 0.0:
+            raise ValueError(f"options['goal'] = {goal} puts the robot's origin in a wall or "
+                             "an obstacle, or outside the arena: it cannot be reached")
+
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         world = self._world
         if world is None:
@@ -284,12 +306,15 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         """The step's twist ``ξ`` [m, m, rad] for ``action``, clipped to the box;
         ``ValueError`` naming the action for a wrong shape or a non-finite value."""
         shape = self._action_shape
-        if type(action) is np.ndarray and action.shape == shape:
+        if type(action) is np.ndarray and action.shape == shape and action.dtype.kind == "f":
             values = action.tolist()
         else:
+            if isinstance(action, str) or np.iscomplexobj(action):
+                raise ValueError(f"action must be a real numeric array of shape {shape}, "
+                                 f"got {action!r}")
             try:
                 a = np.asarray(action, dtype=np.float64)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 raise ValueError(f"action must be a numeric array of shape {shape}, "
                                  f"got {action!r}") from None
             if a.shape != shape:
@@ -400,12 +425,18 @@ class PoseReachGoalEnv(PoseReachEnv):
     hindsight experience replay (what ``PoseReachEnv(..., goal_env=True)`` returns)."""
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        """As ``PoseReachEnv.step``, with the reward that ``compute_reward`` gives for the
-        observation's float32 goal vectors (hindsight replay relabels with it; it differs
-        from the float64 reward by float32 rounding, < 1e-6)."""
-        obs, _, terminated, truncated, info = super().step(action)
-        reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))
-        return obs, reward, terminated, truncated, info
+        """As ``PoseReachEnv.step``, with the reward and the success that
+        ``compute_reward`` sees in the observation's float32 goal vectors (hindsight replay
+        relabels with them): they differ from the float64 ones by float32 rounding
+        (< 1e-6), which decides only a step within that of the thresholds."""
+        obs, _, _, truncated, info = super().step(action)
+        r, t = task.pose_parts(obs["achieved_goal"])
+        r_goal, t_goal = task.pose_parts(obs["desired_goal"])
+        d_pos, d_heading = task.errors(r, t, r_goal, t_goal)
+        success = bool(task.is_success(d_pos, d_heading))
+        info["is_success"] = success
+        return obs, float(task.reward(self.reward_type, d_pos, d_heading)), success, \
+            truncated, info
 
     def compute_reward(self, achieved_goal: Any, desired_goal: Any, info: Any) -> Any:
         """The reward for achieved and desired goals ``(..., 4)`` = ``(x, y, cos θ, sin θ)``
@@ -417,19 +448,39 @@ class PoseReachGoalEnv(PoseReachEnv):
         return task.reward(self.reward_type, d_pos, d_heading)
 
 
-def _checked_limits(limits: tuple[float, ...] | None, motion: str,
-                    config: WorldConfig) -> tuple[float, ...]:
+def _checked_limits(limits: tuple[float, ...] | None, motion: str, config: WorldConfig,
+                    frame: Frame, camera: bool) -> tuple[float, ...]:
     """The per-step action scale, checked against the world's delta limits."""
     default = UNICYCLE_LIMITS if motion == "unicycle" else HOLONOMIC_LIMITS
     if limits is None:
         limits = default
-    values = tuple(float(v) for v in limits)
+    units = "(v [m], ω [rad]) per step" if motion == "unicycle" else \
+        "(x [m], y [m], θ [rad]) per step"
+    try:
+        values = tuple(float(v) for v in limits)
+    except (TypeError, ValueError):
+        values = ()
     if len(values) != len(default) or not all(math.isfinite(v) and v > 0 for v in values):
         raise ValueError(f"action_limits must be {len(default)} positive finite numbers "
-                         f"[m, m, rad][-{len(default)}:], got {limits!r}")
+                         f"{units}, got {limits!r}")
     translation = math.hypot(*values[:-1]) if motion == "holonomic" else values[0]
     if translation > config.max_delta_translation or values[-1] > config.max_delta_rotation:
         raise ValueError(f"action_limits {values} exceed the world's per-step limits "
                          f"(max_delta_translation {config.max_delta_translation} m, "
                          f"max_delta_rotation {config.max_delta_rotation} rad)")
+    # The farthest a point of the robot can travel in one step (``World.step`` refuses more
+    # than max_step_travel): the arc of the translation, plus the turn's sweep of every
+    # point out to the robot's radius, the camera mount and, in the world frame, the
+    # farthest the robot can be from the world origin (a turn swings it about it).
+    turn = values[-1]
+    a = 0.5 * turn
+    mount = abs(complex(config.camera.mount().T_robot_camera._trans))
+    lever = config.robot.radius + (mount if camera else 0.0)
+    if frame is Frame.WORLD:
+        lever += 0.5 * math.hypot(*config.arena) + mount
+    travel = translation * (a / math.sin(a)) + turn * lever
+    if travel > config.max_step_travel:
+        raise ValueError(f"action_limits {values}: a step at the limits may move a point of "
+                         f"the robot {travel:.3g} m, more than the world's max_step_travel "
+                         f"{config.max_step_travel} m")
     return values

@@ -14,6 +14,7 @@ outlined in ``CONTACT_OUTLINE`` while in contact, and its axes: x red, y green).
 from __future__ import annotations
 
 import cmath
+import warnings
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -211,6 +212,10 @@ class Renderer:
         import matplotlib.pyplot as plt  # only here: rgb_array mode never needs a display
 
         if self._figure is None or not plt.fignum_exists(self._figure.number):
+            if self._figure is None and not _interactive_backend():
+                warnings.warn(f"render_mode='human' shows nothing: matplotlib's backend "
+                              f"{plt.get_backend()!r} has no window (no display?); use "
+                              "render_mode='rgb_array' for frames", stacklevel=3)
             self._figure = plt.figure("se2sim", figsize=(5, 5))
             ax = self._figure.add_axes((0.0, 0.0, 1.0, 1.0))
             ax.set_axis_off()
@@ -227,3 +232,13 @@ class Renderer:
             plt.close(self._figure)
             self._figure = None
             self._image = None
+
+
+def _interactive_backend() -> bool:
+    """Whether matplotlib's backend opens windows (not Agg, pdf, svg, a notebook's inline)."""
+    import matplotlib
+    from matplotlib import backends
+
+    backend = matplotlib.get_backend().lower()
+    return backend in {b.lower() for b in backends.backend_registry.list_builtin(
+        backends.BackendFilter.INTERACTIVE)}

@@ -42,8 +42,8 @@ def _sb3() -> Any:
         import stable_baselines3
         import torch
     except ImportError as err:
-        raise RuntimeError(f"training needs the 'rl' extra ({err.name} is missing): "
-                           "pip install -e '.[rl]'") from None
+        raise RuntimeError(f"se2sim train and eval need the 'rl' extra ({err.name} is "
+                           "missing): pip install -e '.[rl]'") from None
     torch.set_num_threads(1)  # a 64-64 MLP: threads cost more than they give
     return stable_baselines3
 
@@ -54,10 +54,14 @@ def _algo_class(algo: str) -> Any:
     return getattr(_sb3(), algo.upper())
 
 
-def _check_env_id(env_id: str) -> None:
-    if env_id not in gym.registry:
+def _check_env_id(env_id: str) -> str:
+    """``env_id`` without gymnasium's module prefix (``envs:``); ``ValueError`` unless it
+    is one of se2sim's ids."""
+    name = env_id.removeprefix("envs:")
+    if name not in envs.PRESETS:
         known = ", ".join(envs.PRESETS)
-        raise ValueError(f"unknown env id {env_id!r} (known: {known})")
+        raise ValueError(f"unknown env id {env_id!r}: se2sim trains on its own ids ({known})")
+    return name
 
 
 @dataclass(frozen=True)
@@ -81,7 +85,7 @@ def evaluate_policy(predict: Callable[[np.ndarray], np.ndarray], env_id: str,
                     seeds: Sequence[int] = EVAL_SEEDS) -> Evaluation:
     """Run ``predict`` (a batch of observations → a batch of actions) once from
     ``reset(seed=s)`` for each seed, all episodes side by side in one vector env."""
-    _check_env_id(env_id)
+    env_id = _check_env_id(env_id)
     n = len(seeds)
     vec = gym.vector.SyncVectorEnv([lambda: gym.make(env_id) for _ in range(n)],
                                    autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
@@ -102,15 +106,37 @@ def evaluate(model_path: str | Path, env_id: str, algo: str | None = None,
              seeds: Sequence[int] = EVAL_SEEDS) -> Evaluation:
     """Load a model saved by ``train`` (its algorithm from the side file ``.json``, or
     ``algo``) and evaluate it on ``seeds``."""
+    env_id = _check_env_id(env_id)
     path = Path(model_path)
     if not path.is_file():
-        raise ValueError(f"model {path}: no such file")
+        raise ValueError(f"model {path}: " + ("a folder, not a model file" if path.is_dir()
+                                              else "no such file"))
     meta = path.with_suffix(".json")
-    if algo is None and meta.is_file():
-        algo = json.loads(meta.read_text())["algo"]
+    trained_on = None
+    if meta.is_file():
+        try:
+            side = json.loads(meta.read_text())
+            trained_on = side.get("env_id")
+            algo = algo or side["algo"]
+        except (ValueError, KeyError, TypeError, AttributeError) as err:
+            if algo is None:
+                raise ValueError(f"{meta}: not a side file written by se2sim train "
+                                 f"({err!r}); pass algo ('ppo' or 'sac')") from None
     if algo is None:
         raise ValueError(f"model {path}: no {meta.name} beside it, pass algo ('ppo' or 'sac')")
-    model = _algo_class(algo).load(path, device="cpu")
+    algo_class = _algo_class(algo)
+    try:
+        model = algo_class.load(path, device="cpu")
+    except Exception as err:  # stable-baselines3 raises many kinds for a wrong file
+        raise ValueError(f"model {path} does not load as {algo.upper()}: "
+                         f"{type(err).__name__}: {str(err).removeprefix('Error: ')}") from None
+    env_space = gym.make(env_id).observation_space
+    if model.observation_space != env_space:
+        what = (f"shape {model.observation_space.shape}, {env_id} gives "
+                f"{env_space.shape}" if model.observation_space.shape != env_space.shape
+                else f"other bounds than {env_id}'s")
+        raise ValueError(f"model {path} observes {what}" + (
+            f": it was trained on {trained_on}" if trained_on else ""))
     return evaluate_policy(lambda obs: model.predict(obs, deterministic=True)[0], env_id, seeds)
 
 
@@ -144,7 +170,7 @@ def train(env_id: str, algo: str = "ppo", steps: int = 60_000, seed: int = 0,
     """Train ``algo`` on ``env_id`` for ``steps`` env steps (or until the success rate on
     the evaluation seeds reaches ``target``, with ``stop_at_target``); see the module
     docstring for what is written under ``out``."""
-    _check_env_id(env_id)
+    env_id = _check_env_id(env_id)
     algo_class = _algo_class(algo)
     for name, value, low in (("steps", steps, 1), ("seed", seed, 0),
                              ("eval_every", eval_every, 1)):

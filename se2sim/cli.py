@@ -1,5 +1,6 @@
-"""The ``se2sim`` command: demo, list, run NAME, replay FILE, train ENV_ID, eval MODEL ENV_ID,
-bench.
+"""se2sim: lecture scenarios, recordings and replays, and agents trained on its envs.
+
+The subcommands: demo, list, run NAME, replay FILE, train ENV_ID, eval MODEL ENV_ID, bench.
 
 Errors a user can cause (an unknown scenario, a missing or broken file) end with a one-line
 message on stderr and exit code 2, never a traceback.
@@ -179,9 +180,12 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
 
 def _positive(text: str) -> int:
-    value = _seed(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError("must be ≥ 1, got 0")
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer ≥ 1, got {value}")
     return value
 
 
@@ -222,16 +226,19 @@ def build_parser() -> argparse.ArgumentParser:
     rp.set_defaults(func=cmd_replay)
     tr = sub.add_parser("train", help="train an agent on an env (extra 'rl')")
     tr.add_argument("env_id", help="e.g. se2sim/PoseReach-v0 (see envs.PRESETS)")
-    tr.add_argument("--algo", choices=("ppo", "sac"), default="ppo")
-    tr.add_argument("--steps", type=_positive, default=60_000, help="env steps (default 60000)")
-    tr.add_argument("--seed", type=_seed, default=0, help="training seed (≥ 0)")
+    tr.add_argument("--algo", choices=("ppo", "sac"), default="ppo",
+                    help="stable-baselines3's PPO (default) or SAC")
+    tr.add_argument("--steps", type=_positive, default=60_000,
+                    help="env steps (default 60000; PPO rounds each evaluation interval up "
+                         "to whole rollouts of 2048 steps)")
+    tr.add_argument("--seed", type=_seed, default=0, help="training seed (≥ 0, default 0)")
     tr.add_argument("--eval-every", type=_positive, default=4096,
                     help="env steps between evaluations on the 100 seeds (default 4096)")
     tr.add_argument("--out", default="logs", help="output folder (default: logs)")
     tr.set_defaults(func=cmd_train)
     ev = sub.add_parser("eval", help="evaluate a saved model on the 100 evaluation seeds")
     ev.add_argument("model", help="a .zip written by se2sim train")
-    ev.add_argument("env_id")
+    ev.add_argument("env_id", help="the id the model was trained on, e.g. se2sim/PoseReach-v0")
     ev.add_argument("--algo", choices=("ppo", "sac"), default=None,
                     help="only for a model without its .json side file")
     ev.set_defaults(func=cmd_eval)

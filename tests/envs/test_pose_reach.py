@@ -397,3 +397,67 @@ def test_an_episode_records_to_rerun_with_its_goal_and_replays(tmp_path) -> None
 
     entities = {str(chunk.entity_path) for chunk in rr.chunk.RrdReader(path).stream()}
     assert "/world/goal" in entities
+
+
+# -- red-team cases (round 1) ---------------------------------------------------------------
+def test_a_unicycle_with_obstacles_keeps_its_bounds_in_observation_order() -> None:
+    env = PoseReachEnv(motion="unicycle", obstacles=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+    start = SE2.from_xytheta(0.0, 0.0, 0.0)
+    obs, _ = env.reset(seed=0, options={"start": start, "goal": SE2.from_xytheta(0.5, 0, 0)})
+    centres = [(ob.x, ob.y) for ob in env.world_config.obstacles]  # robot at the origin
+    np.testing.assert_allclose(obs[12:].reshape(-1, 2), centres, atol=1e-6)  # not clipped
+
+
+@pytest.mark.parametrize("goal, match", [
+    (SE2.from_xytheta(50.0, 0.0, 0.0), "cannot be reached"),
+    (SE2.from_xytheta(1.25, 1.25, 0.0), "cannot be reached"),  # in the fixed circle
+    (SE2._make(1.0 + 0j, complex(float("nan"), 0.0)), "finite"),
+    ((1.0, 0.0, 0.0), "single SE2"),
+])
+def test_a_goal_given_in_the_options_must_be_reachable(goal: object, match: str) -> None:
+    env = PoseReachEnv(obstacles=True)
+    with pytest.raises(ValueError, match=match):
+        env.reset(seed=0, options={"goal": goal})
+
+
+def test_action_limits_that_a_step_could_carry_past_max_step_travel_are_refused() -> None:
+    from se2sim.world import WorldConfig
+
+    with pytest.raises(ValueError, match="max_step_travel"):
+        PoseReachEnv(world_config=WorldConfig(obstacles=(), max_step_travel=0.06))
+    with pytest.raises(ValueError, match="max_step_travel"):  # a world-frame turn far out
+        PoseReachEnv(frame="world", world_config=WorldConfig(arena=(120.0, 120.0),
+                                                             obstacles=()))
+    env = PoseReachEnv(frame="world", world_config=WorldConfig(arena=(60.0, 60.0),
+                                                               obstacles=()))
+    env.reset(seed=0, options={"start": SE2.from_xytheta(29.7, 29.7, 0.0)})
+    env.step(np.array([1.0, 1.0, 1.0], np.float32))  # the worst corner: accepted
+
+
+@pytest.mark.parametrize("bad", [np.array([1j, 0, 0]), np.array(["1", "0", "0"]),
+                                 [10**400, 0, 0], np.array([0.5, 0, 0], dtype=object)])
+def test_odd_action_types_are_value_errors_or_taken_as_numbers(bad: object) -> None:
+    env = PoseReachEnv()
+    env.reset(seed=0)
+    before = env._world.pose
+    try:
+        env.step(bad)
+    except ValueError as err:
+        assert "action" in str(err)
+        assert env._world.pose == before
+    else:  # an object array of numbers is a fine action
+        assert env._world.pose != before
+
+
+def test_a_sparse_goal_env_succeeds_exactly_when_its_reward_says_so() -> None:
+    env = gym.make("se2sim/PoseReach-v0", goal_env=True, reward_type="sparse").unwrapped
+    # 5 cm minus a few float32 roundings: the float64 and float32 verdicts may differ here
+    for gap in np.linspace(0.04999990, 0.05000010, 41):
+        env.reset(seed=0, options={"start": SE2.from_xytheta(1.3, 0.2, 0.0),
+                                   "goal": SE2.from_xytheta(1.3 + float(gap), 0.2, 0.0)})
+        obs, reward, terminated, _, info = env.step(np.zeros(3, np.float32))
+        assert terminated == info["is_success"] == (reward == 0.0)
+        assert reward == env.compute_reward(obs["achieved_goal"], obs["desired_goal"], info)

@@ -74,3 +74,32 @@ def test_a_short_ppo_run_learns_something(tmp_path) -> None:
                          record=False, figure=False)
     assert result.curve[0][1] < 0.5 <= result.final_success
     assert result.steps_to_target is not None and result.steps_to_target <= 40_960
+
+
+def test_eval_errors_are_one_line_messages(tmp_path, capsys) -> None:
+    assert main(["eval", str(tmp_path / "none.zip"), "CartPole-v1"]) == 2
+    assert "se2sim trains on its own ids" in capsys.readouterr().err
+    model = tmp_path / "m.zip"
+    model.write_bytes(b"not a model")
+    (tmp_path / "m.json").write_text("{}")
+    assert main(["eval", str(model), "se2sim/PoseReach-v0"]) == 2
+    assert "not a side file" in capsys.readouterr().err
+    pytest.importorskip("stable_baselines3",
+                        reason="stable-baselines3 is in the 'rl' extra: pip install -e '.[rl]'")
+    assert main(["eval", str(model), "se2sim/PoseReach-v0", "--algo", "ppo"]) == 2
+    assert "does not load as PPO" in capsys.readouterr().err
+
+
+def test_eval_of_a_model_on_an_env_it_does_not_fit_says_what_it_was_trained_on(
+        tmp_path, capsys) -> None:
+    pytest.importorskip("stable_baselines3",
+                        reason="stable-baselines3 is in the 'rl' extra: pip install -e '.[rl]'")
+    result = train.train("se2sim/PoseReach-v0", "ppo", steps=2048, seed=0, out=tmp_path,
+                         eval_every=2048, progress=False, record=False, figure=False)
+    assert main(["eval", str(result.model_path), "se2sim/Park-v0"]) == 2
+    err = capsys.readouterr().err
+    assert "shape (4,), se2sim/Park-v0 gives (9,)" in err and "se2sim/PoseReach-v0" in err
+    assert main(["eval", str(result.model_path), "se2sim/PoseReach-v0", "--algo", "sac"]) == 2
+    assert "does not load as SAC" in capsys.readouterr().err
+    assert main(["eval", str(tmp_path), "se2sim/PoseReach-v0"]) == 2
+    assert "a folder" in capsys.readouterr().err
