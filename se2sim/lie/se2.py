@@ -312,8 +312,9 @@ class SE2:
         - ``"aligned"``: world axes placed at the body origin: translate along world x/y,
           turn about the body origin: ``(R_Δ R, t + t_Δ)``.
         """
-        _se2("delta", delta)
-        f = Frame.parse(frame, "frame")
+        if type(delta) is not SE2:
+            _se2("delta", delta)
+        f = frame if type(frame) is Frame else Frame.parse(frame, "frame")
         if f is Frame.BODY:
             return self @ delta
         if f is Frame.WORLD:

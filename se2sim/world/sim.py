@@ -46,7 +46,7 @@ import pymunk
 
 from se2sim.camera import Observation
 from se2sim.lie import SE2
-from se2sim.lie._common import check_unit
+from se2sim.lie._common import UNIT_TOLERANCE, check_unit
 from se2sim.motion import Command, Frame, Target, target_pose
 from se2sim.world.config import WorldConfig
 from se2sim.world.drive import path_travel
@@ -481,7 +481,8 @@ def _check_single_pose(name: str, T: Any) -> tuple[complex, complex]:
     t: complex = T._trans  # type: ignore[assignment]
     if not (cmath.isfinite(r) and cmath.isfinite(t)):
         raise ValueError(f"{name} must be finite, got {T}")
-    check_unit(f"{name}'s rotation", r)
+    if not abs(abs(r) - 1.0) <= UNIT_TOLERANCE:  # (check_unit words the error)
+        check_unit(f"{name}'s rotation", r)
     return r, t
 
 
