@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import pymunk
 from pymunk._chipmunk_cffi import lib  # raw Chipmunk calls: the per-substep hot path
@@ -75,32 +76,48 @@ class Drive:
     persists between steps: each run starts the robot from rest at its current pose.
     """
 
-    def __init__(self, space: pymunk.Space, robot: pymunk.Body, radius: float,
-                 movable: list[pymunk.Body]) -> None:
-        """``radius`` [m]: no point of the robot is farther from its origin; ``movable``: the
-        space's other dynamic bodies (pushed obstacles)."""
+    def __init__(self, space: pymunk.Space, robot: pymunk.Body, radius: float) -> None:
+        """``radius`` [m]: no point of the robot is farther from its origin. The drive acts
+        once ``attach`` has put it in ``space``."""
         self.space = space
         self.robot = robot
-        self._movable = [body._body for body in movable]
+        self._movable: list[Any] = []
+        self._dynamic_shapes: list[Any] = []
         self._radius = radius
         # the joints' caps per unit of speed change per second (see ``_caps``)
         self._force_per_rate = 1.5 * robot.mass
         self._torque_per_rate = 1.5 * robot.moment
         self._lever = 2.0 * radius
-        self._dynamic_shapes = [shape._shape for body in (robot, *movable)
-                                for shape in body.shapes]
         self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.pivot = pymunk.PivotJoint(self.control, robot, (0.0, 0.0), (0.0, 0.0))
         self.gear = pymunk.GearJoint(self.control, robot, 0.0, 1.0)
         for joint in (self.pivot, self.gear):
             joint.error_bias = 0.0  # correct the whole position error in one substep
             joint.collide_bodies = False
-        space.add(self.control, self.pivot, self.gear)
         self._space = space._space
         self._robot = robot._body
         self._control = self.control._body
         self._pivot = self.pivot._constraint
         self._gear = self.gear._constraint
+
+    def attach(self, movable: list[pymunk.Body]) -> None:
+        """Add the control body and the joints to the space, the control body at rest at
+        the origin, with ``movable`` the obstacles the robot may push (a renewed scene's
+        new ones). The joints hold no accumulated impulse here: every completed step ends
+        with their force capped at zero."""
+        self._movable = [body._body for body in movable]
+        self._dynamic_shapes = [shape._shape for body in (self.robot, *movable)
+                                for shape in body.shapes]
+        control = self.control._body
+        lib.cpBodySetPosition(control, (0.0, 0.0))
+        lib.cpBodySetAngle(control, 0.0)
+        _set_velocity(control, (0.0, 0.0))
+        _set_angular_velocity(control, 0.0)
+        self.space.add(self.control, self.pivot, self.gear)
+
+    def detach(self) -> None:
+        """Take the control body and the joints out of the space (``attach`` puts them back)."""
+        self.space.remove(self.pivot, self.gear, self.control)
 
     def run(self, x: float, y: float, angle: float, displacement: complex, turn: float,
             n: int, settle: int, h: float, slop: float,

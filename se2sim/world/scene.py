@@ -52,6 +52,8 @@ class Scene:
         self.reusable = True
         self._build_walls()
         self._build_fixed_obstacles()
+        self.robot, self.robot_shape = self._build_robot()
+        self.drive = Drive(self.space, self.robot, config.robot.radius)
         self._build_dynamic()
         self.space.on_collision(ROBOT_TYPE, None, begin=on_robot_contact)
         self.space.step(0.0)  # runs pymunk's one-time body checks; a zero step moves nothing
@@ -63,9 +65,8 @@ class Scene:
         self.movable: list[tuple[pymunk.Body, Obstacle]] = []
         self._movable_parts: list[Any] = []
         self._build_movable_obstacles()
-        self.robot, self.robot_shape = self._build_robot()
-        self.drive = Drive(self.space, self.robot, self.config.robot.radius,
-                           [body for body, _ in self.movable])
+        self.space.add(self.robot, self.robot_shape)
+        self.drive.attach([body for body, _ in self.movable])
         self._robot = self.robot._body
         self._movable = [(body._body, _reach_of(ob)) for body, ob in self.movable]
         self._last_poses: tuple[list[tuple[float, float, float, float]], SE2] | None = None
@@ -77,16 +78,23 @@ class Scene:
         Nothing the space solved survives: taking the dynamic shapes out drops every cached
         contact (static shapes never touch each other), the new joints start with no
         accumulated impulse, and the dynamic tree and pymunk's body, shape and joint arrays
-        are refilled from empty in a fresh scene's order. (``tests/world`` checks that
-        episodes after a renewal match those in new scenes bit for bit.)"""
+        are refilled from empty in a fresh scene's order. The robot's body and shape and
+        the drive are kept, put back as new ones start (at rest at the origin; a completed
+        step leaves no push-out, ``Drive._come_to_rest``, and no joint impulse).
+        (``tests/world/test_renew.py`` checks that episodes after a renewal match those in
+        new scenes bit for bit.)"""
         if not self.reusable:
             raise RuntimeError("this scene's space may have been changed from outside: "
                                "build a new Scene")
-        drive = self.drive
-        self.space.remove(drive.pivot, drive.gear, drive.control, self.robot_shape,
-                          self.robot, *self._movable_parts)
+        self.drive.detach()
+        self.space.remove(self.robot_shape, self.robot, *self._movable_parts)
         for shape in [part for part in self._movable_parts if isinstance(part, pymunk.Shape)]:
             del self.labels[shape]
+        robot = self._robot
+        lib.cpBodySetPosition(robot, (0.0, 0.0))
+        lib.cpBodySetAngle(robot, 0.0)
+        lib.cpBodySetVelocity(robot, (0.0, 0.0))
+        lib.cpBodySetAngularVelocity(robot, 0.0)
         self._build_dynamic()
         self.space.step(0.0)
 
@@ -182,7 +190,6 @@ class Scene:
         shape.friction = rc.friction
         shape.elasticity = 0.0
         shape.collision_type = ROBOT_TYPE
-        self.space.add(body, shape)
         return body, shape
 
     # -- state ----------------------------------------------------------------------------
