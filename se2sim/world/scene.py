@@ -1,7 +1,8 @@
 """The pymunk scene of a world: space, walls, obstacles and the robot body, built from a
-``WorldConfig`` in one place. A reset builds a fresh scene, so that an episode's physics
-depends only on the config, the start pose and the commands — never on earlier episodes
-(pymunk caches contacts and warm-starts its solver from them)."""
+``WorldConfig`` in one place. Every episode starts from a fresh scene's state, so that its
+physics depends only on the config, the start pose and the commands — never on earlier
+episodes (pymunk caches contacts and warm-starts its solver from them): a reset renews the
+last episode's scene (``Scene.renew``: the same state as a new one, a third of the cost)."""
 
 from __future__ import annotations
 
