@@ -277,5 +277,5 @@ def learning_curve(curves: dict[str, Sequence[tuple[int, float]]], path: str | P
     ax.set_xlim(left=0)
     ax.grid(True, alpha=0.3)
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="lower right", fontsize=9)
+    ax.legend(loc="best", fontsize=9)
     return save(fig, path)
