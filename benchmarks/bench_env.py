@@ -80,6 +80,8 @@ import time
 from importlib import metadata
 from typing import Any
 
+from _machine import cpu_model  # (benchmarks/ is first on sys.path)
+
 POSE_ID = "se2sim/PoseReach-v0"
 SINGLE = {"posereach": POSE_ID, "posereach-agent": POSE_ID, "pendulum": "Pendulum-v1",
           "cartpole": "CartPole-v1"}
@@ -357,17 +359,6 @@ def interleaved(names: list[str], args: argparse.Namespace) -> dict[str, list[Sa
     return times
 
 
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def _met(ok: bool) -> str:
     return "met" if ok else "NOT MET"
 
@@ -406,7 +397,7 @@ def main(argv: list[str] | None = None) -> None:
                 + ", ".join(f"{p} {metadata.version(p)}"
                             for p in ("gymnasium", "numpy", "pymunk", "pillow")))
     print(f"bench_env: se2sim gymnasium envs vs gymnasium's classic control ({versions})")
-    print(f"machine: {_cpu_model()}, {os.cpu_count()} cores, {platform.system()} "
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, {platform.system()} "
           f"{platform.machine()}; {time.strftime('%Y-%m-%d %H:%M %Z')}")
     print(f"{args.rounds} interleaved rounds, each measurement in a fresh process timing "
           f"{args.inner} repeat(s) (their median counts); medians over rounds; "

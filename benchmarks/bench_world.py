@@ -117,6 +117,7 @@ from importlib import metadata
 from typing import Any
 
 import numpy as np
+from _machine import cpu_model  # (benchmarks/ is first on sys.path)
 
 from se2sim import SE2
 from se2sim.world import World, WorldConfig
@@ -612,17 +613,6 @@ def profile(stream: Stream, top: int) -> str:
     return "\n".join(lines)
 
 
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true",
@@ -660,7 +650,7 @@ def main(argv: list[str] | None = None) -> None:
                 f"pymunk {metadata.version('pymunk')}, numpy {np.__version__}, "
                 f"gymnasium {metadata.version('gymnasium')}")
     print(f"bench_world: se2sim World.step vs bare pymunk ({versions})")
-    print(f"machine: {_cpu_model()}, {os.cpu_count()} cores, {platform.system()} "
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores, {platform.system()} "
           f"{platform.machine()}; {time.strftime('%Y-%m-%d %H:%M %Z')}")
     print(f"{n}-step streams (c: {streams['c'].n}); {rounds} interleaved rounds, each "
           f"measurement in a fresh process timing {inner} replays (their median counts); "

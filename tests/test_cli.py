@@ -82,7 +82,7 @@ def test_a_negative_seed_is_a_usage_error(capsys):
     with pytest.raises(SystemExit) as info:
         main(["run", "reach", "--seed", "-5"])
     assert info.value.code == 2
-    assert "must be ≥ 0, got -5" in capsys.readouterr().err
+    assert "must be an integer ≥ 0, got -5" in capsys.readouterr().err
 
 
 def test_a_seed_that_is_not_a_number_is_a_usage_error(capsys):
