@@ -296,11 +296,13 @@ class SE2:
         return SE2.exp(xi) @ self
 
     def rminus(self, other: SE2) -> np.ndarray:
-        """Body-frame difference ``T ⊖ U = Log(U⁻¹ T)``, so ``U.rplus(T.rminus(U)) == T``."""
+        """Body-frame difference ``T ⊖ U = Log(U⁻¹ T)``, so ``U.rplus(T.rminus(U))`` is
+        ``T`` to rounding (``allclose``; ``==`` is exact)."""
         return (_se2("other", other).inverse() @ self).log()
 
     def lminus(self, other: SE2) -> np.ndarray:
-        """World-frame difference ``Log(T U⁻¹)``, so ``U.lplus(T.lminus(U)) == T``."""
+        """World-frame difference ``Log(T U⁻¹)``, so ``U.lplus(T.lminus(U))`` is ``T`` to
+        rounding (``allclose``)."""
         return (self @ _se2("other", other).inverse()).log()
 
     def apply(self, delta: SE2, frame: Frame | str = Frame.BODY) -> SE2:
