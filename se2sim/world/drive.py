@@ -23,9 +23,10 @@ substep (``error_bias = 0``) and a capped force, set per phase of the step (star
 rest, follow, brake, hold, off) to what that phase needs: a contact, which has no cap,
 always wins against the drive — the solver, not Python, weighs the drive against walls
 and obstacles. Every step starts from rest with its contacts forgotten (unless the last
-one was calm: nothing cached carries an impulse) and ends at rest with no push-out left
-over and no impulse for pymunk to warm-start the next step with: both are scaled by the
-ratio of substep lengths, which differ from step to step.
+one was calm: what is cached then is the balanced contact and friction impulses of
+obstacles at rest, scaled alike) and ends at rest with no push-out left over and no drive
+impulse for pymunk to warm-start the next step with: both are scaled by the ratio of
+substep lengths, which differ from step to step.
 """
 
 from __future__ import annotations
@@ -129,9 +130,10 @@ class Drive:
         against what stops it) and push it out of overlaps. The robot is left at rest.
         ``read_contacts`` is called after the last substep with the drive on; ``gentle``:
         the robot may push a movable obstacle in this step; ``forget``: start the step's
-        contacts afresh (``_forget_contacts``), which a caller may leave out only when no
-        contact the space caches carries an impulse (the last simulated step was calm:
-        the robot touched nothing and every obstacle stayed at rest).
+        contacts afresh (``_forget_contacts``), which a caller may leave out when the last
+        simulated step was calm (the robot touched nothing, no obstacle moved): pymunk then
+        caches only contacts of obstacles at rest, whose impulses balance their floor
+        friction's, and it warm-starts both by the same ratio of substep lengths.
 
         The robot runs one substep behind the control body: pymunk moves bodies at the
         *start* of a substep with the velocity the previous one solved, so the first

@@ -210,14 +210,17 @@ class Scene:
         self._last_poses = (state, poses)
         return poses
 
-    def place_robot(self, x: float, y: float, angle: float) -> None:
-        """Put the robot at rest at ``(x, y)`` [m] with pymunk angle ``angle`` [rad]."""
+    def place_robot(self, x: float, y: float, angle: float, reindex: bool = True) -> None:
+        """Put the robot at rest at ``(x, y)`` [m] with pymunk angle ``angle`` [rad];
+        ``reindex``: move its shape in pymunk's spatial index too (queries and contacts
+        see it there; without, only its body is moved)."""
         robot = self._robot
         lib.cpBodySetPosition(robot, (x, y))
         lib.cpBodySetAngle(robot, angle)
         lib.cpBodySetVelocity(robot, (0.0, 0.0))
         lib.cpBodySetAngularVelocity(robot, 0.0)
-        lib.cpSpaceReindexShapesForBody(self._space, robot)
+        if reindex:
+            lib.cpSpaceReindexShapesForBody(self._space, robot)
 
     def set_iterations(self, iterations: int) -> None:
         """The solver's iterations per substep from now on."""

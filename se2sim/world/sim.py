@@ -148,8 +148,11 @@ class World:
         self._angle = 0.0  # pymunk's unwrapped robot angle [rad]
         self._robot_placed = True  # whether pymunk's robot is at the pose (skips defer it)
         self._obstacles_at_rest: bool | None = True  # None: not known, read pymunk
-        # No contact pymunk caches carries an impulse (a fresh scene, or the last simulated
-        # step touched nothing and moved no obstacle): the next one need not forget them.
+        # The last simulated step was calm (or none ran in this scene): the robot touched
+        # nothing and no obstacle moved, so pymunk caches no contact of the robot's, only
+        # those of obstacles at rest, whose impulses balance their floor friction's; pymunk
+        # warm-starts both by the same substep ratio, so they stay balanced, and the next
+        # step need not forget them (see Drive.run).
         self._calm = True
         self._obstacle_poses = self._scene.obstacle_poses()
         self._broken: str | None = None
@@ -182,13 +185,17 @@ class World:
 
     @property
     def space(self) -> pymunk.Space:
-        """The pymunk space of the current episode (``reset`` builds a new one). Whoever
-        reaches in may change it: the world then re-reads the obstacles' motion. ``step``
+        """The pymunk space of the current episode (``reset`` builds a new one). Reading it
+        changes nothing; whoever reaches in may change it: the world then re-reads the
+        obstacles' motion, and puts the robot back where its pose says at the next step. ``step``
         calls Chipmunk's own step function, so pymunk's post-step callbacks and deferred
         adds and removes run only when you call ``space.step`` yourself."""
-        self._place_robot()
+        if not self._robot_placed:  # where the world says, without touching pymunk's index:
+            # a read must not change the physics, so the next step reindexes it as it
+            # would have (a recording made meanwhile still replays bit for bit)
+            t = cast(complex, self._pose._trans)
+            self._scene.place_robot(t.real, t.imag, self._angle, reindex=False)
         self._obstacles_at_rest = None
-        self._calm = False
         self._scene.reusable = False  # a reset builds a new one
         return self._scene.space
 

@@ -95,3 +95,28 @@ def test_a_space_someone_reached_into_is_not_reused() -> None:
     world.reset()
     world.reset()
     assert world._scene is not spent and world._spare is not spent
+
+
+def test_reading_world_space_changes_nothing_and_the_recording_replays(tmp_path) -> None:
+    """A debug drawer that reads ``world.space`` between steps (red team, round 4: a read
+    once made the next step forget its contacts, and the recording then failed to replay)."""
+    from se2sim.record import Recorder
+    from se2sim.replay import check
+
+    config = WorldConfig(arena=(2.0, 2.0), landmarks=(), obstacles=(
+        Obstacle("box", -0.6, 0.0, 0.0, size=(0.2, 0.2), movable=True, mass=99.0),
+        Obstacle("circle", -0.6, 0.3, radius=0.1, movable=True, mass=0.3)))
+    start = SE2.from_xytheta(0.0, 0.1, 3.14159)
+    commands = ([(SE2.from_xytheta(0.5, 0.0, 0.0), "body", "robot")] * 6
+                + [(SE2.from_xytheta(-0.05, 0.0, 0.0), "body", "robot")] * 3
+                + [(SE2.from_xytheta(0.3, 0.02, 0.3), "body", "robot")] * 6)
+    plain = _run(World(config, start=start), commands)
+    path = tmp_path / "read.rrd"
+    with Recorder("read", path=path) as rec:
+        world = World(config, recorder=rec, start=start)
+        read = []
+        for command in commands:
+            read += _run(world, [command])
+            assert world.space.bodies  # a read, after every step
+    assert read == plain
+    assert check(path).ok
