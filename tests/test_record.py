@@ -378,3 +378,20 @@ def test_sigkilled_process_leaves_what_was_flushed(tmp_path, mode):
     truth = child_truth(n)
     assert np.array_equal(loaded.trajectory.poses.params, truth.params)
     assert np.array_equal(loaded.trajectory.times, np.asarray(truth.times))
+
+
+def test_two_worlds_on_one_recorder_are_refused_at_the_first_crossing_step(tmp_path):
+    """(Red team, envs round 1: a Recorder shared by two sub-envs, which reset together and
+    then step in turn, wrote an interleaved file that then failed replay --check.)"""
+    from se2sim.replay import check
+
+    path = tmp_path / "shared.rrd"
+    with Recorder("shared", path=path) as rec:
+        a = World(WorldConfig(), recorder=rec)
+        b = World(WorldConfig(), recorder=rec)  # both reset: the recorder follows b
+        a.step(SE2.trans_x(0.1))
+        with pytest.raises(ValueError, match="one world"):
+            b.step(SE2.trans_x(0.1))  # b's step 1 where step 2 was due
+        with pytest.raises(RuntimeError, match="abandoned"):
+            b.step(SE2.trans_x(0.1))
+    assert check(path).ok  # what was written is a valid recording

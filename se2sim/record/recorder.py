@@ -72,6 +72,7 @@ class Recorder:
         self.scene: SceneDrawer | None = None  # made when the recording opens
         self._closed = False
         self._warned_closed = False
+        self._next_step = 1  # the step index the next StepResult must carry
         atexit.register(self.close)
 
     @property
@@ -102,11 +103,17 @@ class Recorder:
         elif start.config != self.scene.config:
             raise ValueError("a Recorder records one world; make a new Recorder for another")
         self.rows.reset(start)
+        self._next_step = 1
 
     def on_step(self, result: StepResult) -> None:
         """One control step: buffer it; flush when the row writer says it is time."""
         if self._closed_warning():
             return
+        if result.step != self._next_step:  # two worlds (say, sub-envs) on one Recorder
+            raise ValueError(f"a Recorder records one world: its step {self._next_step} was "
+                             f"due, step {result.step} came (give each world, each "
+                             "sub-env, its own Recorder)")
+        self._next_step += 1
         self.rows.step(result)
         if self.rows.due():
             self.flush()
