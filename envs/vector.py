@@ -314,10 +314,19 @@ class PoseReachVectorEnv(gym.vector.VectorEnv):
             return [None] * n
         if _is_int(seed):
             return [int(seed) + i for i in range(n)]
-        seeds = list(seed)
+        try:
+            if isinstance(seed, str | bytes):
+                raise TypeError
+            seeds = list(seed)
+        except TypeError:
+            raise ValueError(f"seed must be None, an integer ≥ 0 or a list of them, got "
+                             f"{seed!r}") from None
         if len(seeds) != n:
             raise ValueError(f"seed as a list must have one seed per sub-env ({n}), got "
                              f"{len(seeds)}")
+        for i, s in enumerate(seeds):
+            if s is not None and not (_is_int(s) and int(s) >= 0):
+                raise ValueError(f"seed[{i}] must be None or an integer ≥ 0, got {s!r}")
         return [None if s is None else int(s) for s in seeds]
 
     def _checked_batch(self, value: Any, key: str, what: str) -> SE2 | None:

@@ -347,3 +347,10 @@ def test_random_run_stays_in_bounds_and_in_the_clamped_arena(env_id: str) -> Non
         clamped += int(np.sum((np.abs(poses.x) == bx) | (np.abs(poses.y) == by)))
     assert resets >= n * (steps // vec.max_episode_steps - 1)  # the time limit autoresets
     assert clamped > 0  # the run pressed robots against the clamp
+
+
+@pytest.mark.parametrize("bad", [[1.5, 2.5, 3.5], "abc", True, [1, -2, 3], 2.0])
+def test_bad_seeds_are_value_errors_naming_the_seed(bad: object) -> None:
+    vec = gym.make_vec("se2sim/PoseReach-v0", num_envs=3)
+    with pytest.raises(ValueError, match="seed"):
+        vec.reset(seed=bad)
