@@ -194,6 +194,15 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         self._trail: list[tuple[float, float]] = []
         self._last: StepResult | None = None  # the last step's result
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickling (and ``copy.deepcopy``) works before the first ``reset`` only: the
+        physics world holds Chipmunk's memory, which does not pickle."""
+        if self._world is not None:
+            raise TypeError("a PoseReachEnv cannot be pickled or deep-copied after reset() "
+                            "(its pymunk world does not pickle): copy it before, or make "
+                            "a new env with the same kwargs and replay the seed and actions")
+        return self.__dict__.copy()
+
     # -- spaces ---------------------------------------------------------------------------
     def _build_spaces(self) -> None:
         w, h = self.world_config.arena

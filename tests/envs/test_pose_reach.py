@@ -461,3 +461,15 @@ def test_a_sparse_goal_env_succeeds_exactly_when_its_reward_says_so() -> None:
         obs, reward, terminated, _, info = env.step(np.zeros(3, np.float32))
         assert terminated == info["is_success"] == (reward == 0.0)
         assert reward == env.compute_reward(obs["achieved_goal"], obs["desired_goal"], info)
+
+
+def test_copying_an_env_mid_episode_is_a_clear_type_error() -> None:
+    import copy
+
+    env = PoseReachEnv()
+    copy.deepcopy(env)  # before reset: fine
+    env.reset(seed=0)
+    with pytest.raises(TypeError, match="after reset"):
+        copy.deepcopy(env)
+    with pytest.raises(TypeError, match="after reset"):
+        pickle.dumps(env)
