@@ -70,10 +70,6 @@ def spawn(env_id: str, algo: str, seed: int, args: argparse.Namespace) -> dict:
     return result
 
 
-def _median(values: list[float]) -> float:
-    return statistics.median(values)
-
-
 def table(results: list[dict]) -> str:
     rows = ["| id | algo | env steps to 95% (median) | per seed | wall s to 95% (median) "
             "| per seed | goal |", "| --- | --- | --- | --- | --- | --- | --- |"]
@@ -85,11 +81,11 @@ def table(results: list[dict]) -> str:
                  for r in runs]
         walls = [r["wall_to_target"] for r in runs if r["wall_to_target"] is not None]
         missed = sum(r["steps_to_target"] is None for r in runs)
-        median = _median(steps)
+        median = statistics.median(steps)
         mark = ">" if missed > len(runs) / 2 else ""
         per_seed = ", ".join(f"{'>' if r['steps_to_target'] is None else ''}{s / 1000:.1f}k"
                              for r, s in zip(runs, steps, strict=True))
-        wall = f"{_median(walls):.0f}" if walls else "—"
+        wall = f"{statistics.median(walls):.0f}" if walls else "—"
         wall_seeds = ", ".join(f"{w:.0f}" for w in walls)
         goal = GOALS.get((env_id, algo))
         verdict = "" if goal is None else (

@@ -356,7 +356,7 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
         gr, gt = self._goal_parts
         d_pos, d_heading = task.errors(r, t, gr, gt)
         info = {
-            "is_success": d_pos < task.SUCCESS_DISTANCE and d_heading < task.SUCCESS_HEADING,
+            "is_success": bool(task.is_success(d_pos, d_heading)),
             "position_error": d_pos,
             "heading_error": d_heading,
             "contact": contact,
