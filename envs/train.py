@@ -115,11 +115,12 @@ def evaluate_policy(predict: Callable[[np.ndarray], np.ndarray], env_id: str,
     return Evaluation(tuple(seeds), successes, steps)
 
 
-def evaluate(model_path: str | Path, env_id: str, algo: str | None = None,
-             seeds: Sequence[int] = EVAL_SEEDS) -> Evaluation:
-    """Load a model saved by ``train`` (its algorithm from the side file ``.json``, or
-    ``algo``) and evaluate it on ``seeds``."""
-    env_id = _check_env_id(env_id)
+def load_model(model_path: str | Path, algo: str | None = None,
+               algo_hint: str = "--algo ppo|sac, algo= in Python") -> tuple[Any, str | None]:
+    """A model saved by ``train``, loaded on the CPU (one torch thread), and the env id it
+    was trained on (``None`` without a side file): its algorithm from the side file
+    ``.json``, or ``algo``. ``ValueError`` for a missing or foreign file (``algo_hint``
+    says where to pass the algorithm), ``RuntimeError`` without the extra ``rl``."""
     path = Path(model_path)
     if not path.is_file():
         raise ValueError(f"model {path}: " + ("a folder, not a model file" if path.is_dir()
@@ -134,17 +135,25 @@ def evaluate(model_path: str | Path, env_id: str, algo: str | None = None,
         except (ValueError, KeyError, TypeError, AttributeError) as err:
             if algo is None:
                 raise ValueError(f"{meta}: not a side file written by se2sim train "
-                                 f"({err!r}); pass the algorithm (--algo ppo|sac, algo= in "
-                                 "Python)") from None
+                                 f"({err!r}); pass the algorithm ({algo_hint})") from None
     if algo is None:
         raise ValueError(f"model {path}: no {meta.name} beside it, pass the algorithm "
-                         "(--algo ppo|sac, algo= in Python)")
+                         f"({algo_hint})")
     algo_class = _algo_class(algo)
     try:
         model = algo_class.load(path, device="cpu")
     except Exception as err:  # stable-baselines3 raises many kinds for a wrong file
         raise ValueError(f"model {path} does not load as {algo.upper()}: "
                          f"{type(err).__name__}: {str(err).removeprefix('Error: ')}") from None
+    return model, trained_on
+
+
+def evaluate(model_path: str | Path, env_id: str, algo: str | None = None,
+             seeds: Sequence[int] = EVAL_SEEDS) -> Evaluation:
+    """Load a model saved by ``train`` (``load_model``) and evaluate it on ``seeds``."""
+    env_id = _check_env_id(env_id)
+    path = Path(model_path)
+    model, trained_on = load_model(path, algo)
     env_space = gym.make(env_id).observation_space
     if model.observation_space != env_space:
         what = (f"shape {model.observation_space.shape}, {env_id} gives "
