@@ -33,6 +33,8 @@ __all__ = [
     "TrainResult",
     "evaluate",
     "evaluate_policy",
+    "finish",
+    "learning_loop",
     "record_episode",
     "train",
 ]
@@ -196,12 +198,7 @@ def train(env_id: str, algo: str = "ppo", steps: int = 60_000, seed: int = 0,
     docstring for what is written under ``out``."""
     env_id = _check_env_id(env_id)
     algo_class = _algo_class(algo)
-    for name, value, low in (("steps", steps, 1), ("seed", seed, 0),
-                             ("eval_every", eval_every, 1)):
-        if not isinstance(value, int) or isinstance(value, bool) or value < low:
-            raise ValueError(f"{name} must be an integer ≥ {low}, got {value!r}")
-    if not 0.0 < target <= 1.0:
-        raise ValueError(f"target must be a success rate in (0, 1], got {target!r}")
+    _check_train_args(steps, seed, eval_every, target)
     from stable_baselines3.common.env_util import make_vec_env
 
     out = Path(out)
@@ -215,45 +212,87 @@ def train(env_id: str, algo: str = "ppo", steps: int = 60_000, seed: int = 0,
     result.model_path.with_suffix(".json").write_text(json.dumps(
         {"algo": algo, "env_id": env_id, "seed": seed, "hyperparameters": HYPERPARAMETERS[algo]},
         indent=1))
+
+    def learn(n: int) -> int:
+        model.learn(n, reset_num_timesteps=False)
+        return int(model.num_timesteps)
+
     bar = _progress_bar(steps, f"{algo} on {env_id}", progress)
+    try:
+        learning_loop(result, learn, lambda obs: model.predict(obs, deterministic=True)[0],
+                      lambda: model.save(result.model_path), bar, steps=steps,
+                      eval_every=eval_every, target=target, stop_at_target=stop_at_target)
+    finally:
+        bar.close()
+        venv.close()
+    finish(result, model, f"{algo.upper()} seed {seed}", target=target, figure=figure,
+           record=record)
+    return result
+
+
+def _check_train_args(steps: int, seed: int, eval_every: int, target: float) -> None:
+    """``ValueError`` naming the first of ``train``'s numeric arguments that is off."""
+    for name, value, low in (("steps", steps, 1), ("seed", seed, 0),
+                             ("eval_every", eval_every, 1)):
+        if not isinstance(value, int) or isinstance(value, bool) or value < low:
+            raise ValueError(f"{name} must be an integer ≥ {low}, got {value!r}")
+    if not 0.0 < target <= 1.0:
+        raise ValueError(f"target must be a success rate in (0, 1], got {target!r}")
+
+
+def learning_loop(result: TrainResult, learn: Callable[[int], int],
+                  predict: Callable[[np.ndarray], np.ndarray], save: Callable[[], object],
+                  bar: Any, *, steps: int, eval_every: int, target: float,
+                  stop_at_target: bool) -> None:
+    """The loop every engine shares: ``learn(n)`` trains for at least ``n`` more env steps
+    and returns the env steps done so far; after each call, ``predict`` (deterministic, on
+    a batch) is evaluated on the ``EVAL_SEEDS``, a row goes to ``result.curve_path`` and
+    ``save()`` writes the model (a crash keeps the last evaluated one). Fills ``result``'s
+    curve, learn seconds, steps to ``target`` and wall seconds."""
     start = time.perf_counter()
     with result.curve_path.open("w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["env_steps", "success_rate", "mean_episode_steps", "learn_seconds",
                          "wall_seconds"])
         learning = 0.0
-        while model.num_timesteps < steps:
-            before = model.num_timesteps
+        done = 0
+        while done < steps:
             tic = time.perf_counter()
-            model.learn(min(eval_every, steps - before), reset_num_timesteps=False)
+            now = learn(min(eval_every, steps - done))
             learning += time.perf_counter() - tic
-            bar.update(model.num_timesteps - before)
-            ev = evaluate_policy(lambda obs: model.predict(obs, deterministic=True)[0],
-                                 env_id)
+            bar.update(now - done)
+            done = now
+            ev = evaluate_policy(predict, result.env_id)
             wall = time.perf_counter() - start
-            result.curve.append((model.num_timesteps, ev.success_rate))
+            result.curve.append((done, ev.success_rate))
             result.learn_seconds.append(learning)
-            writer.writerow([model.num_timesteps, ev.success_rate,
-                             float(np.mean(ev.steps)), round(learning, 3), round(wall, 3)])
+            writer.writerow([done, ev.success_rate, float(np.mean(ev.steps)),
+                             round(learning, 3), round(wall, 3)])
             f.flush()
-            model.save(result.model_path)  # a crash keeps the last evaluated model
+            save()
             bar.set_postfix(success=f"{ev.success_rate:.0%}")
             if result.steps_to_target is None and ev.success_rate >= target:
-                result.steps_to_target = model.num_timesteps
+                result.steps_to_target = done
                 if stop_at_target:
                     break
-    bar.close()
     result.wall_seconds = time.perf_counter() - start
-    venv.close()
+
+
+def finish(result: TrainResult, model: Any, label: str, *, target: float, figure: bool,
+           record: bool) -> None:
+    """After training: the learning curve's figure (``label`` names its line) beside the
+    CSV, and one evaluation episode of ``model`` (``predict(obs, deterministic=True)``
+    like stable-baselines3's) recorded beside it (see ``record_episode``)."""
     if figure:
         from se2sim import plot
 
         result.figure_path = plot.learning_curve(
-            {f"{algo.upper()} seed {seed}": result.curve}, out / f"{name}.png",
-            title=f"{env_id}: success on {len(EVAL_SEEDS)} evaluation seeds", target=target)
+            {label: result.curve}, result.curve_path.with_suffix(".png"),
+            title=f"{result.env_id}: success on {len(EVAL_SEEDS)} evaluation seeds",
+            target=target)
     if record:
-        result.recording_path = record_episode(model, env_id, out / f"{name}.rrd")
-    return result
+        result.recording_path = record_episode(model, result.env_id,
+                                                  result.curve_path.with_suffix(".rrd"))
 
 
 def record_episode(model: Any, env_id: str, path: Path, seed: int = EVAL_SEEDS[0]) -> Path:
