@@ -479,7 +479,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         return _fail(str(err))
     try:
         result = sweep.run_sweep(spec, Path(args.out), address=args.address,
-                                 workers=args.workers, resume=args.resume)
+                                 workers=args.workers, resume=args.resume,
+                                 record=args.record)
     except (sweep.SpecError, sweep.StoreError, sweep.SweepError) as err:
         return _fail(str(err))
     except OSError as err:
@@ -489,7 +490,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(f"{table.num_rows} episodes in {len(spec.cells())} cells ({result.ran} tasks run, "
           f"{result.skipped} already done), success {successes / max(1, table.num_rows):.1%}, "
           f"{result.wall_s:.1f} s")
-    _print_outputs([Path(args.out) / "results", result.summary])
+    first = Path(args.out) / sweep.recording_name(  # (the first row's, to check one)
+        table["cell"][0].as_py(), table["episode"][0].as_py()) if table.num_rows else None
+    _print_outputs([Path(args.out) / "results", result.summary]
+                   + ([first] if args.record and first and first.is_file() else []))
     return 0
 
 
@@ -583,6 +587,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="run only the tasks whose results are not in DIR yet")
     sw.add_argument("--workers", metavar="N", type=_positive, default=None,
                     help="tasks at once (and a local Ray's CPUs; default: all CPUs)")
+    sw.add_argument("--record", action="store_true",
+                    help="also record each episode run now to DIR/recordings/c<cell:07d>/"
+                         "e<episode:06d>.rrd (the row's cell and episode; se2sim replay "
+                         "--check re-runs one); the rows stay the same. Costs about 40 ms "
+                         "and 200-250 kB per episode (20× an episode's own time): 1600 "
+                         "episodes take about 65 CPU-s and 350 MB more")
     sw.set_defaults(func=cmd_sweep)
     return parser
 

@@ -9,10 +9,11 @@ from se2sim.sweep.driver import SweepError, SweepResult, SweepStopped, run_seria
 from se2sim.sweep.episodes import RESULT_COLUMNS, WALL_COLUMNS, run_task
 from se2sim.sweep.spec import Cell, SpecError, SweepSpec, load_spec, parse_spec
 from se2sim.sweep.store import ResultStore, StoreError
-from se2sim.sweep.tasks import Task, episode_seed, tasks
+from se2sim.sweep.tasks import RECORDINGS, Task, episode_seed, recording_name, tasks
 
 __all__ = [
-    "RESULT_COLUMNS", "WALL_COLUMNS", "Cell", "ResultStore", "SpecError", "StoreError",
-    "SweepError", "SweepResult", "SweepSpec", "SweepStopped", "Task", "episode_seed",
-    "load_spec", "parse_spec", "run_serial", "run_sweep", "run_task", "tasks",
+    "RECORDINGS", "RESULT_COLUMNS", "WALL_COLUMNS", "Cell", "ResultStore", "SpecError",
+    "StoreError", "SweepError", "SweepResult", "SweepSpec", "SweepStopped", "Task",
+    "episode_seed", "load_spec", "parse_spec", "recording_name", "run_serial", "run_sweep",
+    "run_task", "tasks",
 ]

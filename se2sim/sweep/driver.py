@@ -54,10 +54,13 @@ class SweepResult:
     wall_s: float
 
 
-def run_serial(spec: SweepSpec, only: list[Task] | None = None) -> pa.Table:
+def run_serial(spec: SweepSpec, only: list[Task] | None = None,
+               record_dir: str | Path | None = None) -> pa.Table:
     """Every task of ``spec`` (or ``only`` those) run here, in order: the table, sorted by
-    ``(cell, episode)``."""
-    parts = [rows_table(spec, run_task(spec, t)) for t in (only or tasks(spec))]
+    ``(cell, episode)``; each episode recorded under ``record_dir`` too if given."""
+    where = None if record_dir is None else str(Path(record_dir).absolute())
+    parts = [rows_table(spec, run_task(spec, t, record_dir=where))
+             for t in (only or tasks(spec))]
     return pa.concat_tables(parts).sort_by([("cell", "ascending"), ("episode", "ascending")])
 
 
@@ -87,18 +90,20 @@ def _start_ray(address: str | None, workers: int | None) -> tuple[Any, bool, flo
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, *, address: str | None = None,
-              workers: int | None = None, resume: bool = False, progress: bool = True,
-              max_retries: int = MAX_RETRIES, crash_marker: str | None = None,
-              stop_after: int | None = None) -> SweepResult:
+              workers: int | None = None, resume: bool = False, record: bool = False,
+              progress: bool = True, max_retries: int = MAX_RETRIES,
+              crash_marker: str | None = None, stop_after: int | None = None) -> SweepResult:
     """Run ``spec``'s tasks on Ray, writing each task's rows to ``out`` as it finishes.
 
     ``address``: a Ray cluster (default: the running Ray of this process, else a local one
     started here with ``workers`` CPUs and shut down after); ``workers``: the most tasks in
     flight (default: the cluster's CPUs); ``resume``: run only the tasks whose file is not
-    in ``out`` yet. Test hooks: ``crash_marker`` (see ``episodes.run_task``) and
-    ``stop_after`` (raise ``SweepStopped`` after writing that many task files).
-    ``StoreError`` for an ``out`` that cannot hold the sweep; ``SweepError`` if a task
-    fails for good.
+    in ``out`` yet; ``record``: each episode run now is also recorded, to
+    ``out / tasks.recording_name(cell, episode)`` (the workers write them: on a cluster,
+    ``out`` must be a folder every node sees). Test hooks: ``crash_marker`` (see
+    ``episodes.run_task``) and ``stop_after`` (raise ``SweepStopped`` after writing that
+    many task files). ``StoreError`` for an ``out`` that cannot hold the sweep;
+    ``SweepError`` if a task fails for good.
     """
     began = time.perf_counter()
     store = ResultStore(out, spec, resume=resume)
@@ -110,8 +115,9 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, address: str | None = None,
         ray, started, ray_start = _start_ray(address, workers)
         try:
             start = time.perf_counter()
+            record_dir = str(store.out.absolute()) if record else None
             _run_on_ray(ray, spec, store, todo, workers, progress, max_retries,
-                        crash_marker, stop_after)
+                        crash_marker, stop_after, record_dir)
             run_s = time.perf_counter() - start
         finally:
             if started:
@@ -124,7 +130,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, address: str | None = None,
 
 def _run_on_ray(ray: Any, spec: SweepSpec, store: ResultStore, todo: list[Task],
                 workers: int | None, progress: bool, max_retries: int,
-                crash_marker: str | None, stop_after: int | None) -> None:
+                crash_marker: str | None, stop_after: int | None,
+                record_dir: str | None) -> None:
     from ray.exceptions import RayError, RayTaskError
     from tqdm import tqdm
 
@@ -141,7 +148,7 @@ def _run_on_ray(ray: Any, spec: SweepSpec, store: ResultStore, todo: list[Task],
         while pending or in_flight:
             while pending and len(in_flight) < cap:
                 task = pending.pop()
-                in_flight[remote.remote(spec_ref, task, crash_marker)] = task
+                in_flight[remote.remote(spec_ref, task, crash_marker, record_dir)] = task
             ready, _ = ray.wait(list(in_flight), num_returns=1)
             for ref in ready:
                 task = in_flight.pop(ref)

@@ -4,7 +4,8 @@ A spec file::
 
     [run]
     env = "se2sim/PoseReachWorld-v0"   # a gymnasium id of envs.PRESETS, or scenario = "reach"
-    controller = "scripted"            # envs.controller.ScriptedController (env runs)
+    controller = "scripted"            # envs.controller.ScriptedController, or
+                                       # "model:PATH" (a saved model, env runs; below)
     episodes = 20                      # per cell, ≥ 1
     chunk = 10                         # episodes per Ray task, ≥ 1 (default: all of a cell)
 
@@ -16,10 +17,23 @@ A spec file::
     frame = ["world", "body"]          # optional: the delta frame
     world.arena = [[2.0, 2.0], [3.0, 3.0]]   # optional: a list of values per WorldConfig key
 
+``controller = "model:PATH"`` runs a stable-baselines3 ``.zip`` written by ``se2sim train``
+(extra ``rl``), its deterministic action on the env's observation: ``PATH`` is read relative
+to the current folder (kept absolute, with the file's SHA-256 in ``sweep.json``, so that
+``--resume`` refuses another model's results), the algorithm comes from the side file
+``PATH.json`` that ``se2sim train`` writes beside it, or from ``run.algo = "ppo"|"sac"``
+for a model without one. The driver loads it once to check it (it loads, and its
+observation and action shapes are those of every cell's env: the box bounds may differ, as
+they follow the arena); each Ray task loads it once for its episodes, one torch thread. On
+a cluster, PATH must be readable on every node (a shared folder).
+
 Everything is checked by ``parse_spec`` before any worker starts: a mistake is a
 ``SpecError`` (a ``ValueError``) of one line that names the key, e.g.
 ``grid.seeds[1] must be an integer ≥ 0, got -3`` or
-``grid.world.arena = [0.0, 2.0]: config.arena[0] must be in [0.001, 10000] m, got 0.0``.
+``grid.world.arena = [0.0, 2.0]: config.arena[0] must be in [0.001, 10000] m, got 0.0``
+or ``run.controller = 'model:m.zip': model m.zip: no such file``; every distinct world of the
+grid is built (its env made and reset once), so that a world the physics refuses (an
+obstacle outside a small arena) is refused here, not in a worker.
 """
 
 from __future__ import annotations
@@ -33,14 +47,16 @@ from pathlib import Path
 from typing import Any
 
 __all__ = [
-    "FRAMES", "SCENARIOS", "Cell", "SpecError", "SweepSpec", "jsonable", "load_spec", "parse_spec",
+    "FRAMES", "MODEL_PREFIX", "SCENARIOS", "Cell", "SpecError", "SweepSpec", "jsonable",
+    "load_spec", "parse_spec",
 ]
 
 #: The delta frames a grid may sweep.
 FRAMES = ("body", "world", "aligned")
 #: The scenarios a sweep may run (those whose episodes take a seed and can fail).
 SCENARIOS = ("reach",)
-_RUN_KEYS = ("env", "scenario", "controller", "episodes", "chunk")
+_RUN_KEYS = ("env", "scenario", "controller", "algo", "episodes", "chunk")
+MODEL_PREFIX = "model:"  # controller = "model:PATH"
 _TOP_KEYS = ("run", "world", "grid")
 _GRID_KEYS = ("seeds", "frame", "world")
 _MAX_CELLS = 1_000_000
@@ -84,8 +100,10 @@ class Cell:
 class SweepSpec:
     """A validated sweep (see the module docstring): ``env`` or ``scenario`` (one is
     ``None``), ``controller``, ``episodes`` per cell, ``chunk`` episodes per task,
-    ``world`` (fixed WorldConfig overrides), and the grid axes ``seeds``, ``frames``
-    (empty: not swept) and ``world_axes`` (key → the values, in the file's order)."""
+    ``world`` (fixed WorldConfig overrides), the grid axes ``seeds``, ``frames``
+    (empty: not swept) and ``world_axes`` (key → the values, in the file's order); for
+    ``controller = "model:PATH"``: ``model`` (the absolute path), ``algo`` (``None``: the
+    side file's) and ``model_sha256``."""
 
     env: str | None
     scenario: str | None
@@ -97,6 +115,9 @@ class SweepSpec:
     frames: tuple[str, ...]
     world_axes: tuple[tuple[str, tuple[Any, ...]], ...]
     source: str = "spec"
+    model: str | None = None
+    algo: str | None = None
+    model_sha256: str | None = None
 
     @property
     def swept(self) -> list[str]:
@@ -119,11 +140,14 @@ class SweepSpec:
 
     def to_json(self) -> str:
         """A canonical text of the spec (what ``--resume`` compares with the one in --out)."""
-        return json.dumps({
+        data: dict[str, Any] = {
             "env": self.env, "scenario": self.scenario, "controller": self.controller,
             "episodes": self.episodes, "chunk": self.chunk, "world": self.world,
             "seeds": self.seeds, "frames": self.frames, "world_axes": self.world_axes,
-        }, sort_keys=True, default=jsonable)
+        }
+        if self.model is not None:  # (absent for the scripted controller, as before)
+            data |= {"model": self.model, "algo": self.algo, "model_sha256": self.model_sha256}
+        return json.dumps(data, sort_keys=True, default=jsonable)
 
 
 def load_spec(path: str | Path) -> SweepSpec:
@@ -155,9 +179,13 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> SweepSpec:
         if scenario not in SCENARIOS:
             raise SpecError(f"run.scenario must be one of {list(SCENARIOS)}, got {scenario!r}")
     controller = run.get("controller", "scripted")
-    if controller != "scripted":
+    if not isinstance(controller, str) or not (
+            controller == "scripted" or (controller.startswith(MODEL_PREFIX)
+                                         and len(controller) > len(MODEL_PREFIX))):
         raise SpecError(f"run.controller must be 'scripted' (envs.controller."
-                        f"ScriptedController), got {controller!r}")
+                        f"ScriptedController) or 'model:PATH' (a .zip written by se2sim "
+                        f"train), got {controller!r}")
+    model, loaded = _model_ref(run, controller, env)
     episodes = _integer(run.get("episodes", 1), "run.episodes", 1, _MAX_EPISODES)
     chunk = _integer(run.get("chunk", episodes), "run.chunk", 1, _MAX_EPISODES)
     world = _table(data, "world", required=False)
@@ -192,8 +220,8 @@ def parse_spec(data: dict[str, Any], source: str = "spec") -> SweepSpec:
         raise SpecError(f"grid: {n_cells} cells, more than {_MAX_CELLS}")
     fixed, normalised_axes = _check_worlds(dict(world), world_axes)
     spec = SweepSpec(env, scenario, controller, episodes, chunk, fixed, seeds, frames,
-                     normalised_axes, source)
-    _check_envs(spec)
+                     normalised_axes, source, *model)
+    _check_envs(spec, loaded)
     return spec
 
 
@@ -301,12 +329,55 @@ def _show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _check_envs(spec: SweepSpec) -> None:
-    """Each distinct (world, frame) of an env sweep constructs its env (the env's own checks,
-    e.g. action limits against the arena), before any worker starts."""
-    if spec.env is None:
-        return
-    from se2sim.sweep.episodes import make_env
+def _model_ref(run: dict[str, Any], controller: str, env: str | None
+               ) -> tuple[tuple[str | None, str | None, str | None], Any]:
+    """``((model path, algo, sha256), the model)`` of ``controller = "model:PATH"``,
+    loaded here once to check it (all ``None`` for the scripted controller)."""
+    algo = run.get("algo")
+    if not controller.startswith(MODEL_PREFIX):
+        if algo is not None:
+            raise SpecError("run.algo is only for controller = 'model:PATH'")
+        return (None, None, None), None
+    if env is None:
+        raise SpecError(f"run.controller = {controller!r}: a model drives an env "
+                        "(run.env), not a scenario")
+    if algo is not None and algo not in ("ppo", "sac"):
+        raise SpecError(f"run.algo must be 'ppo' or 'sac', got {algo!r}")
+    path = Path(controller.removeprefix(MODEL_PREFIX)).expanduser().absolute()
+    model = _load_model(controller, str(path), algo)
+    import hashlib
+
+    try:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError as err:
+        raise SpecError(f"run.controller = {controller!r}: cannot read {path}: "
+                        f"{err.strerror or err}") from None
+    return (str(path), algo, digest), model
+
+
+def _load_model(controller: str, path: str, algo: str | None) -> Any:
+    """``envs.train.load_model(path, algo)``; ``SpecError`` naming run.controller."""
+    try:
+        import stable_baselines3  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError as err:
+        raise SpecError(f"run.controller = {controller!r} needs the 'rl' extra ({err.name} "
+                        "is missing): pip install -e '.[rl]'") from None
+    from envs import train
+
+    try:
+        return train.load_model(path, algo, algo_hint="run.algo = 'ppo' or 'sac'")[0]
+    except (ValueError, RuntimeError) as err:
+        raise SpecError(f"run.controller = {controller!r}: {err}") from None
+
+
+def _check_envs(spec: SweepSpec, model: Any = None) -> None:
+    """Each distinct (world, frame) of the grid builds its world before any worker starts:
+    an env sweep makes its env (the env's own checks, e.g. action limits against the arena)
+    and resets it once (the physics' checks, e.g. obstacles inside the arena), and a model's
+    observation and action shapes must be the env's; a scenario builds its ``World``."""
+    from se2sim.sweep.episodes import make_env, world_config
+    from se2sim.world import World
 
     seen: set[tuple[Any, ...]] = set()
     for cell in spec.cells():
@@ -314,9 +385,34 @@ def _check_envs(spec: SweepSpec) -> None:
         if key in seen:
             continue
         seen.add(key)
+        where = ", ".join([f"grid.world.{k} = {_show(v)}" for k, v in cell.world]
+                          + ([f"grid.frame = {cell.frame!r}"] if cell.frame else []))
         try:
-            make_env(spec.env, cell).close()
+            if spec.env is None:
+                World(world_config(None, cell))
+                continue
+            env = make_env(spec.env, cell)
+            try:
+                env.reset(seed=0)
+                if model is not None:
+                    _check_model_spaces(spec, model, env, where)
+            finally:
+                env.close()
+        except SpecError:
+            raise
         except (ValueError, TypeError) as err:
-            where = ", ".join([f"grid.world.{k} = {_show(v)}" for k, v in cell.world]
-                              + ([f"grid.frame = {cell.frame!r}"] if cell.frame else []))
-            raise SpecError(f"{where or 'run.env'}: {err}") from None
+            raise SpecError(f"{where or ('run.env' if spec.env else 'run.scenario')}: "
+                            f"{err}") from None
+
+
+def _check_model_spaces(spec: SweepSpec, model: Any, env: Any, where: str) -> None:
+    """``SpecError`` naming run.controller unless ``model``'s observation and action spaces
+    have ``env``'s kind and shape."""
+    for what, ours, theirs in (("observes", model.observation_space, env.observation_space),
+                               ("acts in", model.action_space, env.action_space)):
+        if type(ours) is not type(theirs) or ours.shape != theirs.shape:
+            raise SpecError(
+                f"run.controller = {spec.controller!r}: the model {what} "
+                f"{type(ours).__name__}{ours.shape}, {spec.env} "
+                f"{'in ' + where + ' ' if where else ''}gives "
+                f"{type(theirs).__name__}{theirs.shape}")

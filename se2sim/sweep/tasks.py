@@ -4,7 +4,9 @@ and the episode seeds, derived from the cell alone.
 A task is named by ``(cell, chunk)``; its episodes are ``chunk · spec.chunk`` onwards within
 the cell, and episode ``e`` of a cell with grid seed ``s`` runs ``reset(seed=episode_seed(s,
 e))``: the same numbers whatever the number of workers, the order tasks finish in, retries
-or resumes.
+or resumes. With ``--record``, episode ``e`` of cell ``c`` is recorded to
+``recording_name(c, e)`` under ``--out``: ``recordings/c<cell:07d>/e<episode:06d>.rrd``
+(the row's ``cell`` and ``episode`` columns name its file).
 """
 
 from __future__ import annotations
@@ -15,7 +17,9 @@ import numpy as np
 
 from se2sim.sweep.spec import Cell, SweepSpec
 
-__all__ = ["Task", "episode_seed", "tasks"]
+__all__ = ["RECORDINGS", "Task", "episode_seed", "recording_name", "tasks"]
+
+RECORDINGS = "recordings"  # the folder of the recordings under --out
 
 
 @dataclass(frozen=True)
@@ -39,6 +43,11 @@ def episode_seed(seed: int, episode: int) -> int:
     streams for distinct pairs)."""
     state = np.random.SeedSequence([seed, episode]).generate_state(1, dtype=np.uint64)
     return int(state[0]) >> 1
+
+
+def recording_name(cell: int, episode: int) -> str:
+    """The recording of episode ``episode`` of cell ``cell``, relative to ``--out``."""
+    return f"{RECORDINGS}/c{cell:07d}/e{episode:06d}.rrd"
 
 
 def tasks(spec: SweepSpec) -> list[Task]:

@@ -108,3 +108,16 @@ def test_cli_bad_spec_exits_2_with_one_line(tmp_path: Path,
     assert "is not valid TOML" in capsys.readouterr().err
     assert cli.main(["sweep", str(tmp_path / "missing.toml")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("run", [{"env": "se2sim/PoseReachObstacles-v0"},
+                                 {"scenario": "reach"}])
+def test_a_world_the_physics_refuses_is_refused_before_any_worker(run: dict[str, Any]) -> None:
+    """WorldConfig takes a 1.5 m arena with its default obstacles; the physics (World) does
+    not: the spec builds every world once, so the error names the cell, not a worker."""
+    data = {"run": run, "grid": {"seeds": [0], "world": {"arena": [[4.0, 4.0], [1.5, 1.5]]}}}
+    with pytest.raises(SpecError, match=r"^grid.world.arena = \[1.5, 1.5\]: config: obstacle "
+                                        r"0 \(box\) at \(-1.25, 1.2\) is outside"):
+        parse_spec(data)
+    data["grid"]["world"]["arena"] = [[4.0, 4.0], [3.4, 3.4]]
+    assert len(parse_spec(data).cells()) == 2
