@@ -35,6 +35,7 @@ __all__ = [
     "evaluate_policy",
     "finish",
     "learning_loop",
+    "load_model",
     "record_episode",
     "train",
 ]
