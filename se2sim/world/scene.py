@@ -50,6 +50,7 @@ _NOT_ROBOT = ffi.new("cpShapeFilter *", (0, _ALL, _ALL & ~ROBOT_CATEGORY))[0]
 _NOT_ROBOT_OR_WALL = ffi.new("cpShapeFilter *",
                              (0, _ALL, _ALL & ~(ROBOT_CATEGORY | WALL_CATEGORY)))[0]
 _MOVABLE = ffi.new("cpShapeFilter *", (0, _ALL, MOVABLE_CATEGORY))[0]
+_NEAREST = ffi.new("cpPointQueryInfo *")  # ``clearance``'s answer (read at once)
 
 
 _NO_POSES = SE2.identity(shape=(0,))  # (immutable: shared by every scene without movables)
@@ -268,6 +269,16 @@ class Scene:
         """Whether no shape but the robot's comes within ``distance`` [m] of ``point``."""
         return lib.cpSpacePointQueryNearest(self._space, (point.real, point.imag), distance,
                                             _NOT_ROBOT, ffi.NULL) == ffi.NULL
+
+    def clearance(self, point: complex, bound: float) -> float:
+        """The distance [m] from ``point`` to the nearest shape but the robot's, or
+        ``bound`` if none is nearer than that: ``nothing_within(point, d)`` holds exactly
+        when ``clearance(point, bound) >= d`` for ``d <= bound`` (one query, the same
+        distances)."""
+        if lib.cpSpacePointQueryNearest(self._space, (point.real, point.imag), bound,
+                                        _NOT_ROBOT, _NEAREST) == ffi.NULL:
+            return bound
+        return _NEAREST.distance
 
     def nothing_but_walls_within(self, point: complex, distance: float) -> bool:
         """Whether no shape but the robot's and the arena walls comes within ``distance``

@@ -68,6 +68,11 @@ SETTLE_SUBSTEPS = 3  # substeps ending each step: land the robot, push out its o
 SQUEEZE_ITERATIONS = 40  # the fewest solver iterations of a step that may push an obstacle
 _AT_LIMIT = 1.0 + 4 * sys.float_info.epsilon  # a limit, give or take a few roundings
 UNIT_DRIFT = 1e-12  # a pose whose |rotation| is farther from 1 is projected back
+# The free disc (World._clear_within): measured out this far beyond a step's reach [m],
+# and trusted to this much less than measured [m] (a 1-Lipschitz distance, computed by
+# Chipmunk within a few ulp of metres).
+CLEARANCE_LOOKAHEAD = 0.5
+CLEARANCE_MARGIN = 1e-9
 _new_tuple = tuple.__new__  # a NamedTuple of trusted fields, without its __new__'s frame
 #: How this world resolves contacts, stored in every recording (``se2sim.schema``): bump it
 #: with any change to the drive, the scene or the solver settings that moves a contact
@@ -171,6 +176,13 @@ class World:
         self._angle = 0.0  # pymunk's unwrapped robot angle [rad]
         self._robot_placed = True  # whether pymunk's robot is at the pose (skips defer it)
         self._obstacles_at_rest: bool | None = True  # None: not known, read pymunk
+        # A disc free of every shape but the robot's: its centre and its radius less
+        # CLEARANCE_MARGIN [m] (radius −inf: none known). Fixed shapes never move, so it
+        # holds until a reset, a step in a scene with movable obstacles, or a hand in the
+        # space; a step from inside it by less than its radius less the step's reach
+        # needs no query to be proven far from everything.
+        self._clear_at = 0j
+        self._clearance = -math.inf
         # The last simulated step was calm (or none ran in this scene): the robot touched
         # nothing and no obstacle moved, so pymunk caches no contact of the robot's, only
         # those of obstacles at rest, whose impulses balance their floor friction's; pymunk
@@ -219,6 +231,7 @@ class World:
             t = cast(complex, self._pose._trans)
             self._scene.place_robot(t.real, t.imag, self._angle, reindex=False)
         self._obstacles_at_rest = None
+        self._clearance = -math.inf
         self._scene.reusable = False  # a reset builds a new one
         return self._scene.space
 
@@ -267,6 +280,7 @@ class World:
             self._angle = T.theta  # pymunk's unwrapped robot angle
             self._robot_placed = True
             self._obstacles_at_rest = True
+            self._clearance = -math.inf
             self._calm = True
             self._obstacle_poses = scene.obstacle_poses()
             self.step_count = 0
@@ -345,7 +359,9 @@ class World:
             # next simulated step starts them afresh, skipping or not: runs with and
             # without skipping stay bit-identical with fixed shapes only.
             reach = travel + self._radius + cfg.max_substep_motion
-            far = self._obstacles_at_rest and self._scene.nothing_within(start, reach)
+            far = self._obstacles_at_rest and (
+                abs(start - self._clear_at) + reach < self._clearance
+                or self._clear_within(start, reach))
             by_walls = not far and self._obstacles_at_rest and self._clear_of_walls(
                 start, end, turn, T_start._rot, commanded._rot, reach)
             if cfg.skip_free_steps and (far or by_walls):
@@ -382,6 +398,13 @@ class World:
             self._broken = f"{type(err).__name__} during step {number}"
             raise
         return result
+
+    def _clear_within(self, start: complex, reach: float) -> bool:
+        """``Scene.nothing_within(start, reach)``, keeping the clearance it measured (out
+        to ``reach + CLEARANCE_LOOKAHEAD``) as the world's free disc."""
+        clearance = self._scene.clearance(start, reach + CLEARANCE_LOOKAHEAD)
+        self._clear_at, self._clearance = start, clearance - CLEARANCE_MARGIN
+        return clearance >= reach
 
     def _clear_of_walls(self, start: complex, end: complex, turn: float, rot_start: Any,
                         rot_end: Any, reach: float) -> bool:
@@ -468,6 +491,7 @@ class World:
                             SETTLE_SUBSTEPS, h, cfg.collision_slop, contact.read_held,
                             squeeze, forget=not self._calm)
         if scene.movable:
+            self._clearance = -math.inf  # (the obstacles may have moved)
             # nothing moves faster than the fastest legal command drives the robot
             self._obstacles_at_rest = scene.settle_obstacles(cfg.max_step_travel / cfg.dt)
             self._obstacle_poses = scene.obstacle_poses()

@@ -840,3 +840,102 @@ def test_skipping_near_walls_changes_nothing_bit_for_bit(seed: int) -> None:
             T = b.pose
             skipped_near_walls += max(abs(T.x) - 0.5 * w, abs(T.y) - 0.5 * h) > -robot.radius - 0.1
     assert skipped_near_walls > 50  # the wall proof did take part
+
+
+# -- the free disc: a step proven far from everything without a query -----------------------
+def _random_obstacles(rng: np.random.Generator, n: int,
+                      movable: bool = True) -> tuple[Obstacle, ...]:
+    out = []
+    for _ in range(n):
+        x, y = (float(v) for v in rng.uniform(-1.6, 1.6, 2))
+        if rng.integers(2):
+            out.append(Obstacle("box", x, y, theta=float(rng.uniform(-PI, PI)),
+                                size=tuple(float(s) for s in rng.uniform(0.05, 0.5, 2)),
+                                movable=movable and bool(rng.integers(2))))
+        else:
+            out.append(Obstacle("circle", x, y, radius=float(rng.uniform(0.03, 0.3)),
+                                movable=movable and bool(rng.integers(2))))
+    return tuple(out)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_clearance_certifies_nothing_within(seed: int) -> None:
+    """Chipmunk's own distances, around random boxes, circles and walls: the clearance at a
+    point answers ``nothing_within`` there exactly (for distances up to its bound), and a
+    disc it certifies (less ``CLEARANCE_MARGIN``) holds nothing within reach of any point
+    inside it: what ``World.step`` trusts instead of a query."""
+    from se2sim.world.sim import CLEARANCE_MARGIN
+
+    rng = np.random.default_rng(seed + 900)
+    for _ in range(20):
+        try:
+            world = World(WorldConfig(obstacles=_random_obstacles(rng, int(rng.integers(0, 6)))),
+                          start=SE2.from_xytheta(0.0, 0.0, 0.0))
+        except ValueError:  # an obstacle over the start
+            continue
+        scene = world._scene
+        for _ in range(200):
+            centre = complex(*rng.uniform(-2.2, 2.2, 2))
+            bound = float(rng.uniform(0.0, 1.5))
+            clearance = scene.clearance(centre, bound)
+            d = float(rng.uniform(0.0, bound))
+            assert (clearance >= d) == scene.nothing_within(centre, d)
+            for _ in range(5):  # points inside the disc, reaches that fit
+                q = centre + complex(*rng.normal(0.0, 0.3, 2))
+                reach = float(rng.uniform(0.0, 0.6))
+                if abs(q - centre) + reach < clearance - CLEARANCE_MARGIN:
+                    assert scene.nothing_within(q, reach)
+
+
+@pytest.mark.parametrize(("seed", "movable"), [(0, True), (1, True), (2, False), (3, False)])
+def test_the_free_disc_changes_nothing_bit_for_bit(seed: int, movable: bool) -> None:
+    """A random walk among random fixed (and movable) obstacles, in every frame and target:
+    a world that trusts its free disc and one made to query before every step give the same
+    results bit for bit (poses, contacts, substeps, the obstacles')."""
+    rng = np.random.default_rng(seed + 950)
+    while True:
+        try:
+            cfg = WorldConfig(obstacles=_random_obstacles(rng, 3, movable))
+            trusting, querying = World(cfg), World(cfg)
+            break
+        except ValueError:
+            continue
+    queries = {"trusting": 0}
+    measure = trusting._scene.clearance
+
+    def counted(point: complex, bound: float) -> float:
+        queries["trusting"] += 1
+        return measure(point, bound)
+
+    trusting._scene.clearance = counted  # type: ignore[method-assign]
+    steps = 0
+    for k in range(3000):
+        d = random_delta(rng, cfg)
+        frame, target = FRAMES[int(rng.integers(0, 3))], TARGETS[int(rng.integers(0, 2))]
+        querying._clearance = -math.inf  # no disc: a query at every step
+        try:
+            a = trusting.step(d, frame, target)
+        except ValueError:  # (a world-frame turn far out can exceed max_step_travel)
+            with pytest.raises(ValueError):
+                querying.step(d, frame, target)
+            continue
+        b = querying.step(d, frame, target)
+        steps += 1
+        assert np.array_equal(a.pose.params, b.pose.params), k
+        assert (a.contact, a.substeps) == (b.contact, b.substeps), k
+        assert np.array_equal(a.obstacle_poses.params, b.obstacle_poses.params), k
+    assert steps > 2000
+    assert queries["trusting"] < steps  # (the disc took part)
+
+
+def test_the_free_disc_spares_a_random_agents_queries() -> None:
+    """PoseReach's case: walls only, body-frame steps of up to 5 cm and 0.1 rad at random
+    (a random agent's): the free disc proves most steps far without a query."""
+    rng = np.random.default_rng(7)
+    world = World(WorldConfig(obstacles=()))
+    measure, queries = world._scene.clearance, []
+    world._scene.clearance = lambda p, b: queries.append(p) or measure(p, b)  # type: ignore[method-assign]
+    for _ in range(3000):
+        xi = rng.uniform(-1.0, 1.0, 3) * (0.035, 0.035, 0.1)
+        world.step(SE2.exp(xi), "body")
+    assert len(queries) < 0.3 * 3000
