@@ -76,6 +76,12 @@ class SE2:
     @classmethod
     def from_xytheta(cls, x: ArrayLike, y: ArrayLike, theta: ArrayLike) -> SE2:
         """Pose at ``(x, y)`` [m] with heading ``theta`` [rad]; arrays broadcast to a batch."""
+        if (type(x) is float and type(y) is float and type(theta) is float
+                and math.isfinite(x) and math.isfinite(y) and math.isfinite(theta)):
+            out = object.__new__(cls)  # three finite floats (the world's read-backs)
+            out._rot = complex(math.cos(theta), math.sin(theta))
+            out._trans = complex(x, y)
+            return out
         x = v.real_or_array("x", x)
         y = v.real_or_array("y", y)
         theta = v.real_or_array("theta", theta)
