@@ -331,8 +331,9 @@ def _show(value: Any) -> str:
 
 def _model_ref(run: dict[str, Any], controller: str, env: str | None
                ) -> tuple[tuple[str | None, str | None, str | None], Any]:
-    """``((model path, algo, sha256), the model)`` of ``controller = "model:PATH"``,
-    loaded here once to check it (all ``None`` for the scripted controller)."""
+    """``((model path, algo, sha256), (the model, the env id it was trained on))`` of
+    ``controller = "model:PATH"``, loaded here once to check it (``None`` for the scripted
+    controller)."""
     algo = run.get("algo")
     if not controller.startswith(MODEL_PREFIX):
         if algo is not None:
@@ -344,7 +345,7 @@ def _model_ref(run: dict[str, Any], controller: str, env: str | None
     if algo is not None and algo not in ("ppo", "sac"):
         raise SpecError(f"run.algo must be 'ppo' or 'sac', got {algo!r}")
     path = Path(controller.removeprefix(MODEL_PREFIX)).expanduser().absolute()
-    model = _load_model(controller, str(path), algo)
+    loaded = _load_model(controller, str(path), algo)
     import hashlib
 
     try:
@@ -352,10 +353,10 @@ def _model_ref(run: dict[str, Any], controller: str, env: str | None
     except OSError as err:
         raise SpecError(f"run.controller = {controller!r}: cannot read {path}: "
                         f"{err.strerror or err}") from None
-    return (str(path), algo, digest), model
+    return (str(path), algo, digest), loaded
 
 
-def _load_model(controller: str, path: str, algo: str | None) -> Any:
+def _load_model(controller: str, path: str, algo: str | None) -> tuple[Any, str | None]:
     """``envs.train.load_model(path, algo)``; ``SpecError`` naming run.controller."""
     try:
         import stable_baselines3  # noqa: F401
@@ -366,12 +367,12 @@ def _load_model(controller: str, path: str, algo: str | None) -> Any:
     from envs import train
 
     try:
-        return train.load_model(path, algo, algo_hint="run.algo = 'ppo' or 'sac'")[0]
+        return train.load_model(path, algo, algo_hint="run.algo = 'ppo' or 'sac'")
     except (ValueError, RuntimeError) as err:
         raise SpecError(f"run.controller = {controller!r}: {err}") from None
 
 
-def _check_envs(spec: SweepSpec, model: Any = None) -> None:
+def _check_envs(spec: SweepSpec, loaded: tuple[Any, str | None] | None = None) -> None:
     """Each distinct (world, frame) of the grid builds its world before any worker starts:
     an env sweep makes its env (the env's own checks, e.g. action limits against the arena)
     and resets it once (the physics' checks, e.g. obstacles inside the arena), and a model's
@@ -394,8 +395,8 @@ def _check_envs(spec: SweepSpec, model: Any = None) -> None:
             env = make_env(spec.env, cell)
             try:
                 env.reset(seed=0)
-                if model is not None:
-                    _check_model_spaces(spec, model, env, where)
+                if loaded is not None:
+                    _check_model_spaces(spec, loaded[0], env, where, loaded[1])
             finally:
                 env.close()
         except SpecError:
@@ -405,9 +406,10 @@ def _check_envs(spec: SweepSpec, model: Any = None) -> None:
                             f"{err}") from None
 
 
-def _check_model_spaces(spec: SweepSpec, model: Any, env: Any, where: str) -> None:
+def _check_model_spaces(spec: SweepSpec, model: Any, env: Any, where: str,
+                        trained_on: str | None = None) -> None:
     """``SpecError`` naming run.controller unless ``model``'s observation and action spaces
-    have ``env``'s kind and shape."""
+    have ``env``'s kind and shape (``trained_on``: said in the message, if known)."""
     for what, ours, theirs in (("observes", model.observation_space, env.observation_space),
                                ("acts in", model.action_space, env.action_space)):
         if type(ours) is not type(theirs) or ours.shape != theirs.shape:
@@ -415,4 +417,5 @@ def _check_model_spaces(spec: SweepSpec, model: Any, env: Any, where: str) -> No
                 f"run.controller = {spec.controller!r}: the model {what} "
                 f"{type(ours).__name__}{ours.shape}, {spec.env} "
                 f"{'in ' + where + ' ' if where else ''}gives "
-                f"{type(theirs).__name__}{theirs.shape}")
+                f"{type(theirs).__name__}{theirs.shape}"
+                + (f" (the model was trained on {trained_on})" if trained_on else ""))

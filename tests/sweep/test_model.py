@@ -162,6 +162,10 @@ def test_model_errors_naming_the_cell_and_the_scenario(model_file: Path) -> None
     data["grid"]["frame"] = ["body", "world"]
     with pytest.raises(SpecError, match=r"run.controller = .*grid.frame = 'world' gives"):
         parse_spec(data)
+    sided = spec_data(model_file.with_name("sided.zip"), env="se2sim/PoseReachWorld-v0")
+    with pytest.raises(SpecError, match=r"gives Box\(11,\) \(the model was trained on "
+                                        r"se2sim/PoseReach-v0\)$"):
+        parse_spec(sided)
     with pytest.raises(SpecError, match="a model drives an env"):
         parse_spec({"run": {"scenario": "reach", "controller": f"model:{model_file}"},
                     "grid": {"seeds": [0]}})
