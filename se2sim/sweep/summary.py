@@ -18,6 +18,8 @@ __all__ = ["rates", "summary_figure"]
 
 def _label(name: str, value: Any) -> str:
     if isinstance(value, list) and len(value) == 2 and name == "world.arena":
+        if value[0] == value[1]:  # a square: its side (the axis label says so)
+            return f"{value[0]:g} m"
         return f"{value[0]:g}×{value[1]:g} m"
     if isinstance(value, float):
         return f"{value:g}"
@@ -69,10 +71,13 @@ def summary_figure(spec: SweepSpec, table: pa.Table, path: str | Path) -> Path:
         ax_c.plot(positions, [100 * v[1] for v in values], **style)
         ax_n.plot(positions, [v[2] for v in values], **style)
     episodes = table.num_rows // max(1, len(xs) * max(1, len(lines)))
+    squares = x_name == "world.arena" and all("×" not in x for x in xs)
+    crowded = sum(len(x) for x in xs) > 40  # the labels would touch: slant them
     for ax, name in ((ax_s, "success [%]"), (ax_c, "episodes with contact [%]"),
                      (ax_n, "mean episode length [steps]")):
-        ax.set_xticks(list(positions), xs)
-        ax.set_xlabel(x_name)
+        ax.set_xticks(list(positions), xs, rotation=30 if crowded else 0,
+                      ha="right" if crowded else "center")
+        ax.set_xlabel(f"{x_name} (square, side)" if squares else x_name)
         ax.set_ylabel(name)
         if ax is not ax_n:
             ax.set_ylim(-3, 103)

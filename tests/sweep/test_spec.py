@@ -88,10 +88,26 @@ def test_env_and_scenario_exclusive() -> None:
         parse_spec(with_change("run.env", ...) | {"run": {"scenario": "walls"}})
 
 
-def test_example_spec_loads() -> None:
+def test_example_spec_is_a_telling_one() -> None:
+    """The example's success rate rises with the arena: its smallest and largest arena,
+    40 episodes each (serially, about a second)."""
+    import dataclasses
+
+    from se2sim.sweep import run_serial
+    from se2sim.sweep.summary import rates
+
     spec = load_spec(ROOT / "scenarios" / "sweeps" / "arena_size.toml")
-    assert spec.env == "se2sim/PoseReachWorld-v0"
+    assert spec.scenario == "reach"
     assert spec.swept == ["world.arena", "frame"]
+    assert spec.episodes * len(spec.cells()) == 1400
+    (key, arenas), = spec.world_axes
+    small = dataclasses.replace(spec, episodes=20, chunk=20, seeds=(0, 1), frames=("body",),
+                                world_axes=((key, (arenas[0], arenas[-1])),))
+    _, xs, lines = rates(small, run_serial(small))
+    (success, contact, _, n), (success_big, contact_big, _, _) = lines["frame body"]
+    assert xs == ["1.6 m", "2.5 m"] and n == 40
+    assert success_big == 1.0 and success_big - success >= 0.3
+    assert contact_big == 0.0 and contact >= 0.3
 
 
 def test_cli_bad_spec_exits_2_with_one_line(tmp_path: Path,
