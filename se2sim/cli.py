@@ -416,6 +416,11 @@ def _serve_web(path: Path, port: int | None, status: int) -> int:
 
 # -- train, eval, bench ---------------------------------------------------------------------
 def cmd_train(args: argparse.Namespace) -> int:
+    if args.engine == "rllib" and args.algo != "ppo":
+        return _fail(f"--algo {args.algo}: --engine rllib trains ppo only")
+    if args.engine == "sb3" and args.env_runners is not None:
+        return _fail("--env-runners is for --engine rllib (stable-baselines3 steps "
+                     f"{'8 envs' if args.algo == 'ppo' else '1 env'} in this process)")
     problem = _out_folder_problem(Path(args.out))
     if problem:
         return _fail(problem)
@@ -424,15 +429,24 @@ def cmd_train(args: argparse.Namespace) -> int:
     except ImportError as err:
         return _fail(f"the envs package is not importable ({err})")
     try:
-        result = train.train(args.env_id, algo=args.algo, steps=args.steps, seed=args.seed,
-                             out=Path(args.out), eval_every=args.eval_every)
+        if args.engine == "rllib":
+            from envs import train_rllib
+
+            result = train_rllib.train(args.env_id, steps=args.steps, seed=args.seed,
+                                       out=Path(args.out), eval_every=args.eval_every,
+                                       env_runners=args.env_runners or 1)
+        else:
+            result = train.train(args.env_id, algo=args.algo, steps=args.steps,
+                                 seed=args.seed, out=Path(args.out),
+                                 eval_every=args.eval_every)
     except (ValueError, RuntimeError) as err:
         return _fail(str(err))
     except OSError as err:
         return _fail(f"cannot write to {args.out}: {err.strerror or err}")
     reached = (f"reached 95% at {result.steps_to_target} steps"
                if result.steps_to_target is not None else "did not reach the target")
-    print(f"{args.algo} on {args.env_id}: success {result.final_success:.0%} on "
+    engine = " (rllib)" if args.engine == "rllib" else ""
+    print(f"{args.algo}{engine} on {args.env_id}: success {result.final_success:.0%} on "
           f"{len(train.EVAL_SEEDS)} evaluation seeds after {result.curve[-1][0]} steps "
           f"({reached}), {result.wall_seconds:.0f} s")
     _print_outputs([p for p in (result.model_path, result.curve_path, result.figure_path,
@@ -442,11 +456,17 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_eval(args: argparse.Namespace) -> int:
     try:
-        from envs import train
+        from envs import train, train_rllib
     except ImportError as err:
         return _fail(f"the envs package is not importable ({err})")
+    engine = args.engine or ("rllib" if train_rllib.is_checkpoint(args.model) else "sb3")
     try:
-        ev = train.evaluate(args.model, args.env_id, algo=args.algo)
+        if engine == "rllib":
+            if args.algo not in (None, "ppo"):
+                return _fail(f"--algo {args.algo}: --engine rllib trains ppo only")
+            ev = train_rllib.evaluate(args.model, args.env_id)
+        else:
+            ev = train.evaluate(args.model, args.env_id, algo=args.algo)
     except (ValueError, RuntimeError) as err:
         return _fail(str(err))
     print(f"{args.model} on {args.env_id}: {ev}")
@@ -548,14 +568,21 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--port", metavar="N", type=_port, default=None,
                     help="the web viewer's HTTP port (default: 9090)")
     rp.set_defaults(func=cmd_replay)
-    tr = sub.add_parser("train", help="train an agent on an env (extra 'rl')",
-                        description="Train an agent on an env (extra 'rl').")
+    tr = sub.add_parser("train", help="train an agent on an env (extra 'rl', or 'rllib')",
+                        description="Train an agent on an env: stable-baselines3 (extra 'rl') "
+                                    "or RLlib on Ray (extra 'rllib', in its own venv).")
     tr.add_argument("env_id", help="e.g. se2sim/PoseReach-v0 (see envs.PRESETS)")
     tr.add_argument("--algo", choices=("ppo", "sac"), default="ppo",
-                    help="stable-baselines3's PPO (default) or SAC")
+                    help="stable-baselines3's PPO (default) or SAC (rllib: ppo)")
+    tr.add_argument("--engine", choices=("sb3", "rllib"), default="sb3",
+                    help="stable-baselines3 in this process (default) or RLlib's PPO on a "
+                         "local Ray")
+    tr.add_argument("--env-runners", metavar="K", type=_positive, default=None,
+                    help="rllib: EnvRunner actors sampling at once, 8 envs each (default 1; "
+                         "the local Ray gets K + 1 CPUs)")
     tr.add_argument("--steps", type=_positive, default=60_000,
-                    help="env steps (default 60000; PPO rounds each evaluation interval up "
-                         "to whole rollouts of 2048 steps)")
+                    help="env steps (default 60000; each evaluation interval is rounded up "
+                         "to whole rollouts: 2048 steps for PPO)")
     tr.add_argument("--seed", type=_seed, default=0, help="training seed (≥ 0, default 0)")
     tr.add_argument("--eval-every", type=_positive, default=4096,
                     help="env steps between evaluations on the 100 seeds (default 4096)")
@@ -564,10 +591,13 @@ def build_parser() -> argparse.ArgumentParser:
     tr.set_defaults(func=cmd_train)
     ev = sub.add_parser("eval", help="evaluate a saved model on the 100 evaluation seeds",
                         description="Evaluate a saved model on the 100 evaluation seeds.")
-    ev.add_argument("model", help="a .zip written by se2sim train")
+    ev.add_argument("model", help="a .zip written by se2sim train, or the checkpoint folder "
+                                  "of se2sim train --engine rllib")
     ev.add_argument("env_id", help="the id the model was trained on, e.g. se2sim/PoseReach-v0")
     ev.add_argument("--algo", choices=("ppo", "sac"), default=None,
                     help="only for a model without its .json side file")
+    ev.add_argument("--engine", choices=("sb3", "rllib"), default=None,
+                    help="default: rllib for an RLlib checkpoint folder, else sb3")
     ev.set_defaults(func=cmd_eval)
     sub.add_parser("bench", help="run the benchmarks (source checkout)",
                    description="Run the benchmarks (source checkout, extra 'bench').").set_defaults(
