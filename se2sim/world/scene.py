@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pymunk
@@ -28,6 +28,7 @@ __all__ = [
     "ROBOT_TYPE",
     "STATIC_TYPE",
     "WALL_CATEGORY",
+    "RawBegin",
     "Scene",
 ]
 
@@ -37,6 +38,16 @@ MOVABLE_TYPE = 3
 GRAVITY = 9.81  # [m/s²], only for the obstacles' Coulomb friction against the floor
 
 CollisionCallback = Callable[[pymunk.Arbiter, pymunk.Space, Any], None]
+
+
+class RawBegin(NamedTuple):
+    """A Chipmunk ``begin`` function (a cffi callback of type ``cpCollisionBeginFunc``,
+    Python called with raw pointers: no pymunk ``Arbiter`` built per contact) and the
+    ``userData`` it is handed (e.g. a ``ffi.new_handle``); the scene keeps both alive."""
+
+    function: Any
+    data: Any
+
 # Shape-filter categories (for queries only; everything collides with everything): the
 # robot, the movable obstacles, the arena walls, and the fixed obstacles with all the other
 # bits.
@@ -60,11 +71,13 @@ class Scene:
     """A pymunk ``Space`` holding the arena walls, the obstacles and the robot.
 
     ``drive`` moves the robot; ``on_robot_contact`` is called when a contact of the robot
-    begins (pymunk's ``begin``: once per new contact, not per substep). ``renew`` brings a
+    begins (pymunk's ``begin``: once per new contact, not per substep): a pymunk callback,
+    or a ``RawBegin`` that Chipmunk calls directly. ``renew`` brings a
     used scene back to the state of a freshly built one, cheaper than building it.
     """
 
-    def __init__(self, config: WorldConfig, on_robot_contact: CollisionCallback) -> None:
+    def __init__(self, config: WorldConfig,
+                 on_robot_contact: CollisionCallback | RawBegin) -> None:
         self.config = config
         self.space = self._make_space()
         self._space = self.space._space
@@ -77,7 +90,12 @@ class Scene:
         self.robot, self.robot_shape = self._build_robot()
         self.drive = Drive(self.space, self.robot, config.robot.radius)
         self._build_dynamic()
-        self.space.on_collision(ROBOT_TYPE, None, begin=on_robot_contact)
+        if isinstance(on_robot_contact, RawBegin):
+            handler = lib.cpSpaceAddWildcardHandler(self._space, ROBOT_TYPE)
+            handler.beginFunc, handler.userData = on_robot_contact
+            self._raw_begin = on_robot_contact
+        else:
+            self.space.on_collision(ROBOT_TYPE, None, begin=on_robot_contact)
         self.space.step(0.0)  # runs pymunk's one-time body checks; a zero step moves nothing
 
     def _build_dynamic(self) -> None:

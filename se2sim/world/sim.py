@@ -51,7 +51,7 @@ from se2sim.lie.se2 import single_pose
 from se2sim.motion import Command, Frame, Target, target_pose
 from se2sim.world.config import WorldConfig
 from se2sim.world.drive import path_travel
-from se2sim.world.scene import Scene
+from se2sim.world.scene import RawBegin, Scene
 
 __all__ = [
     "CONTACT_MODEL",
@@ -216,7 +216,7 @@ class World:
         return self.mount.observe(self._pose, self.landmarks)
 
     def _new_scene(self) -> Scene:
-        return Scene(self.config, self._contact.on_begin)
+        return Scene(self.config, RawBegin(_begin, ffi.new_handle(self._contact)))
 
     @property
     def space(self) -> pymunk.Space:
@@ -500,15 +500,15 @@ class World:
 
 
 class _ContactLog:
-    """The robot's contacts over one control step, read without Python in the substeps: a
-    pymunk ``begin`` callback marks each contact as it begins (the drive starts every step's
-    contacts afresh, so one held over from the last step begins again); the contacts held
-    in the last substep with the drive on are read once, for the strongest normal and the
-    impulse the robot was pushing with.
+    """The robot's contacts over one control step, read without pymunk's Python in the
+    substeps: a raw Chipmunk ``begin`` callback (``_begin``) marks each contact as it
+    begins (the drive starts every step's contacts afresh, so one held over from the last
+    step begins again); the contacts held in the last substep with the drive on are read
+    once, for the strongest normal and the impulse the robot was pushing with.
 
-    Both run from a handler registered for the robot's collision type, and pymunk hands
-    such a handler (and ``each_arbiter`` of the robot) arbiters with the robot first: the
-    normal points from the robot into what it touches."""
+    Both see the robot first in each arbiter (Chipmunk hands a wildcard handler for the
+    robot's collision type, and ``cpBodyEachArbiter`` of the robot, arbiters so ordered):
+    the normal points from the robot into what it touches."""
 
     def __init__(self) -> None:
         self._robot: pymunk.Body | None = None
@@ -526,12 +526,6 @@ class _ContactLog:
             return _NO_NORMAL
         return np.array(self.normal)
 
-    def on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        self.touched = True
-        n = arbiter.normal
-        self.normal = (n.x, n.y)
-
-
     def read_held(self) -> None:
         """Read the contacts the robot holds now (there are none unless one began): the
         sum of their impulses' lengths, and the normal of the strongest. Chipmunk walks
@@ -546,6 +540,17 @@ class _ContactLog:
 
 
 _HELD: list[Any] = [0.0, -1.0, (0.0, 0.0)]  # _visit_held's: impulse sum, strongest, normal
+
+
+@ffi.callback("cpCollisionBeginFunc")
+def _begin(arbiter: Any, _space: Any, data: Any) -> None:
+    """A contact of the robot begins: mark it in the world's ``_ContactLog`` (``data``, its
+    handle), with the contact's normal (pymunk's ``Arbiter.normal``, read raw: ~4 µs less
+    per contact than pymunk's callback, which builds an ``Arbiter`` and a ``Vec2d``)."""
+    log = ffi.from_handle(data)
+    log.touched = True
+    n = lib.cpArbiterGetNormal(arbiter)
+    log.normal = (n.x, n.y)
 
 
 @ffi.callback("cpBodyArbiterIteratorFunc")

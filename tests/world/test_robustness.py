@@ -234,18 +234,31 @@ class Boom(Exception):
     pass
 
 
-def test_an_error_inside_a_pymunk_callback_surfaces(monkeypatch: pytest.MonkeyPatch) -> None:
-    """cffi prints and swallows what a callback raises; the world re-raises it after the
-    substep, refuses to go on from a half-done step, and a reset makes it usable again."""
-    import pymunk
+class _FailingLib:
+    """Chipmunk's ``lib`` with one function that raises (inside a callback from C)."""
+
+    def __init__(self, real: Any, name: str) -> None:
+        self._real, self._name = real, name
+
+    def __getattr__(self, name: str) -> Any:
+        if name == self._name:
+            def fail(*_: Any) -> Any:
+                raise Boom(f"raised inside Space.step, in {name}")
+            return fail
+        return getattr(self._real, name)
+
+
+@pytest.mark.parametrize("where", ["cpArbiterGetNormal", "cpArbiterTotalImpulse"])
+def test_an_error_inside_a_chipmunk_callback_surfaces(monkeypatch: pytest.MonkeyPatch,
+                                                       where: str) -> None:
+    """cffi prints and swallows what a callback from C raises (the contact's ``begin``, the
+    held contacts' visitor); the world re-raises it after the substep, refuses to go on
+    from a half-done step, and a reset makes it usable again."""
+    from se2sim.world import sim
 
     world = World(WorldConfig(obstacles=()), start=SE2.from_xytheta(1.7, 0.0, 0.0))
-
-    def bad_normal(self: Any) -> Any:
-        raise Boom("raised inside Space.step")
-
-    monkeypatch.setattr(pymunk.Arbiter, "normal", property(bad_normal))
-    with pytest.raises(Boom, match=r"raised inside Space\.step"):
+    monkeypatch.setattr(sim, "lib", _FailingLib(sim.lib, where))
+    with pytest.raises(Boom, match=rf"raised inside Space\.step, in {where}"):
         world.step(SE2.trans_x(0.3))  # into the east wall: the contact's begin runs
     assert world.step_count == 0
     monkeypatch.undo()
@@ -253,21 +266,6 @@ def test_an_error_inside_a_pymunk_callback_surfaces(monkeypatch: pytest.MonkeyPa
         world.step(SE2.trans_x(0.01))
     world.reset(SE2.identity())
     assert world.step(SE2.trans_x(0.1)).pose.x == 0.1
-
-
-def test_an_error_in_pymunks_own_trampoline_surfaces(monkeypatch: pytest.MonkeyPatch) -> None:
-    """pymunk builds an ``Arbiter`` before it calls the world's callback; an error there is
-    as swallowed by cffi as one in the world's own code, and surfaces all the same."""
-    import pymunk
-
-    world = World(WorldConfig(obstacles=()), start=SE2.from_xytheta(1.7, 0.0, 0.0))
-
-    def broken_init(self: Any, *args: Any) -> None:
-        raise Boom("in pymunk's trampoline")
-
-    monkeypatch.setattr(pymunk.arbiter.Arbiter, "__init__", broken_init)
-    with pytest.raises(Boom, match="trampoline"):
-        world.step(SE2.trans_x(0.3))  # into the east wall
 
 
 @pytest.mark.parametrize("where", ["obstacle_poses", "robot_state", "place_robot"])
