@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from collections import defaultdict
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,31 @@ def _label(name: str, value: Any) -> str:
     if isinstance(value, float):
         return f"{value:g}"
     return value if isinstance(value, str) else json.dumps(value)
+
+
+def _number(name: str, value: Any) -> float | None:
+    """Where ``value`` lies on a to-scale axis: a number, or a square arena's side; else
+    ``None`` (the axis then spaces the values evenly)."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, int | float):
+        return float(value)
+    if name == "world.arena" and isinstance(value, list) and len(value) == 2 \
+            and value[0] == value[1]:
+        return float(value[0])
+    return None
+
+
+def _positions(x_name: str, xs: list[str], table: pa.Table) -> list[float] | None:
+    """The x positions of the labels ``xs`` to scale when every swept value is a number
+    (or a square arena's side); ``None`` otherwise."""
+    by_label: dict[str, float | None] = {}
+    for value in table.column(x_name).to_pylist():
+        by_label.setdefault(_label(x_name, value), _number(x_name, value))
+    numbers = [by_label.get(x) for x in xs]
+    if len(xs) < 2 or any(n is None for n in numbers):
+        return None
+    return [float(n) for n in numbers if n is not None]
 
 
 Rates = tuple[float, float, float, int]
@@ -62,7 +88,9 @@ def summary_figure(spec: SweepSpec, table: pa.Table, path: str | Path) -> Path:
     x_name, xs, lines = rates(spec, table)
     fig, (ax_s, ax_c, ax_n) = plot.new_figure(3, panel_size=(4.6, 3.8))
     what = spec.env or f"scenario {spec.scenario}"
-    positions = range(len(xs))
+    to_scale = _positions(x_name, xs, table)
+    positions = to_scale or [float(k) for k in range(len(xs))]
+    ticks = [f"{p:g}" for p in positions] if to_scale else xs
     for n, (line, values) in enumerate(lines.items()):
         # lines that coincide stay visible: each its own dash and marker size
         style: dict[str, Any] = {"marker": "osD^v"[n % 5], "markersize": 7 - 1.5 * (n % 3),
@@ -72,12 +100,15 @@ def summary_figure(spec: SweepSpec, table: pa.Table, path: str | Path) -> Path:
         ax_n.plot(positions, [v[2] for v in values], **style)
     episodes = table.num_rows // max(1, len(xs) * max(1, len(lines)))
     squares = x_name == "world.arena" and all("×" not in x for x in xs)
-    crowded = sum(len(x) for x in xs) > 40  # the labels would touch: slant them
+    # the labels would touch (~0.09 in a character, on a ~4 in wide axis): slant them
+    span = (max(positions) - min(positions) if positions else 0.0) or 1.0
+    gap = min((b - a for a, b in pairwise(sorted(positions))), default=span)
+    crowded = 4.0 * gap / span < 0.09 * (max(map(len, ticks), default=0) + 1)
     for ax, name in ((ax_s, "success [%]"), (ax_c, "episodes with contact [%]"),
                      (ax_n, "mean episode length [steps]")):
-        ax.set_xticks(list(positions), xs, rotation=30 if crowded else 0,
+        ax.set_xticks(positions, ticks, rotation=30 if crowded else 0,
                       ha="right" if crowded else "center")
-        ax.set_xlabel(f"{x_name} (square, side)" if squares else x_name)
+        ax.set_xlabel("arena side [m] (square)" if squares else x_name)
         ax.set_ylabel(name)
         if ax is not ax_n:
             ax.set_ylim(-3, 103)

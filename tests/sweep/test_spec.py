@@ -110,6 +110,26 @@ def test_example_spec_is_a_telling_one() -> None:
     assert contact_big == 0.0 and contact >= 0.3
 
 
+def test_summary_axis_is_to_scale_for_numbers_only() -> None:
+    """Square arenas and numeric values lie at their value on the summary's x axis;
+    rectangles, strings and a lone value are spaced evenly (``None``)."""
+    import pyarrow as pa
+
+    from se2sim.sweep.summary import _label, _positions
+
+    def positions(name: str, values: list) -> list[float] | None:
+        xs = list(dict.fromkeys(_label(name, v) for v in values))
+        return _positions(name, xs, pa.table({name: values}))
+
+    assert positions("world.arena", [[1.6, 1.6], [2.5, 2.5], [1.6, 1.6]]) == [1.6, 2.5]
+    assert positions("world.dt", [0.1, 0.05, 0.2]) == [0.1, 0.05, 0.2]
+    assert positions("world.substeps", [10, 40]) == [10.0, 40.0]
+    assert positions("world.arena", [[1.0, 2.0], [2.0, 2.0]]) is None
+    assert positions("frame", ["body", "world"]) is None
+    assert positions("world.walls", [True, False]) is None
+    assert positions("world.dt", [0.1]) is None
+
+
 def test_cli_bad_spec_exits_2_with_one_line(tmp_path: Path,
                                             capsys: pytest.CaptureFixture[str]) -> None:
     spec = tmp_path / "bad.toml"
