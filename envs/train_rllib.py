@@ -51,8 +51,10 @@ __all__ = [
 #: 256 steps), then ``num_epochs`` passes over it in minibatches of ``minibatch_size``;
 #: ``lr`` Adam's step; ``gamma`` and ``lambda_`` the discount and GAE's λ; ``clip_param``
 #: the ratio clip; no KL penalty (``use_kl_loss``), PPO's clip alone, as stable-baselines3;
-#: ``vf_clip_param`` caps the value loss per sample (returns here are about −10…0, so it
-#: bites only early); ``grad_clip`` the global gradient norm; ``entropy_coeff`` 0.
+#: ``vf_loss_coeff`` the value loss's weight; ``vf_clip_param`` clips the value loss per
+#: sample: RLlib's default 10 starves the critic here (returns run to −100; with it and a
+#: network-output log std PPO stayed below 5 % for 100 k steps), 1e6 never bites;
+#: ``grad_clip`` the global gradient norm; ``entropy_coeff`` 0.
 HYPERPARAMETERS: dict[str, Any] = {
     "lr": 1e-3,
     "gamma": 0.98,
@@ -63,12 +65,13 @@ HYPERPARAMETERS: dict[str, Any] = {
     "clip_param": 0.2,
     "use_kl_loss": False,
     "vf_loss_coeff": 0.5,
-    "vf_clip_param": float("inf"),
+    "vf_clip_param": 1e6,
     "grad_clip": 0.5,
     "entropy_coeff": 0.0,
 }
-#: The RLModule (``DefaultModelConfig``): separate 64-64 tanh MLPs for the policy (mean
-#: and log std of a diagonal Gaussian) and the value function.
+#: The RLModule (``DefaultModelConfig``): separate 64-64 tanh MLPs for the policy (the mean
+#: of a diagonal Gaussian) and the value function; the log std a free parameter, not a
+#: network output (``free_log_std``), as stable-baselines3's.
 MODEL: dict[str, Any] = {"fcnet_hiddens": [64, 64], "fcnet_activation": "tanh",
                          "vf_share_layers": False, "free_log_std": True}
 ENVS_PER_RUNNER = 8  # envs per EnvRunner actor, stepped as one gymnasium SyncVectorEnv
