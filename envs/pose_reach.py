@@ -275,7 +275,7 @@ class PoseReachEnv(gym.Env[Any, np.ndarray]):
             if task.is_success(d_pos, d_heading):
                 goal = None  # already there: draw again
         self._goal = goal
-        self._goal_parts = (complex(goal._rot), complex(goal._trans))
+        self._goal_parts = (goal._rot, goal._trans)  # (a single pose's: Python complex)
         if self.recorder is not None:
             self.recorder.log_goal(goal)
         self._last = None

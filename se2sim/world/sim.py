@@ -250,23 +250,25 @@ class World:
         T = SE2.identity() if T_world_robot is None else T_world_robot
         single_pose("T_world_robot", T)
         T = _on_group(T)
+        t: complex = T._trans  # type: ignore[assignment]  # (a single pose's part)
+        theta = cast(float, T.theta)  # pymunk's robot angle, unwrapped from here on
         scene, self._spare = self._spare, None
         with _RaiseSwallowedErrors():  # pymunk's queries run Python callbacks
             if scene is None:
                 scene = self._new_scene()
             else:
                 scene.renew()
-            scene.place_robot(T.x, T.y, T.theta)
+            scene.place_robot(t.real, t.imag, theta)
             # (the robot lies within its radius of its origin: with nothing that near it
             # overlaps nothing, and pymunk's shape query is not needed)
-            overlap = None if scene.nothing_within(cast(complex, T._trans), self._radius) else \
+            overlap = None if scene.nothing_within(t, self._radius) else \
                 scene.deepest_overlap()
         if overlap is not None:
             self._spare = scene  # (renewed again next time)
             label, depth = overlap
             raise ValueError(f"T_world_robot = {T} overlaps the {label} by {depth:.3g} m")
         w, h = self.config.arena
-        if self.config.walls and (abs(T.x) > 0.5 * w or abs(T.y) > 0.5 * h):
+        if self.config.walls and (abs(t.real) > 0.5 * w or abs(t.imag) > 0.5 * h):
             self._spare = scene
             raise ValueError(f"T_world_robot = {T} is outside the {w:g} m × {h:g} m arena "
                              "(centred on the origin)")
@@ -277,7 +279,7 @@ class World:
             if old is not scene and old.reusable and not was_broken:
                 self._spare = old
             self._pose = T
-            self._angle = T.theta  # pymunk's unwrapped robot angle
+            self._angle = theta
             self._robot_placed = True
             self._obstacles_at_rest = True
             self._clearance = -math.inf
