@@ -80,8 +80,9 @@ _new_tuple = tuple.__new__  # a NamedTuple of trusted fields, without its __new_
 #: 2: se2sim 0.2 (a Python velocity function); 3: se2sim 0.3.0 (the capped-joint drive);
 #: 4: se2sim 0.3.1 (contacts kept over a calm step, so pymunk may solve them in another order);
 #: 5: se2sim 0.3.2 (steps near a wall proven free by the walls' bound skip the physics, and
-#: the next simulated step starts the robot's contacts afresh).
-CONTACT_MODEL = 5
+#: the next simulated step starts the robot's contacts afresh); 6: se2sim 0.3.3 (so it does
+#: after any step proven free, not only by the walls' bound).
+CONTACT_MODEL = 6
 
 
 @dataclass(frozen=True)
@@ -356,10 +357,12 @@ class World:
         number = self.step_count + 1
         try:  # from here on the world changes: a step cut short leaves it broken
             # Provably free: nothing within reach, or only the walls and they are clear.
-            # A step proven by the walls' bound leaves pymunk's caches of the robot's pairs
-            # with the walls stale when skipped (a simulated one refreshes them), so the
-            # next simulated step starts them afresh, skipping or not: runs with and
-            # without skipping stay bit-identical with fixed shapes only.
+            # A skipped step leaves pymunk's caches of the robot's pairs (its leaf in the
+            # broad phase, against the walls and the fixed obstacles) as the last simulated
+            # step left them, where a simulated one refreshes them, and their order is the
+            # solver's order. So after any step proven free the next simulated step starts
+            # the robot's contacts afresh, skipping or not: runs with and without skipping
+            # stay bit-identical with fixed shapes only.
             reach = travel + self._radius + cfg.max_substep_motion
             far = self._obstacles_at_rest and (
                 abs(start - self._clear_at) + reach < self._clearance
@@ -374,7 +377,7 @@ class World:
                 r: complex = commanded._rot  # type: ignore[assignment]
                 self._angle = angle0 + _wrap(math.atan2(r.imag, r.real) - angle0)
                 self._robot_placed = False
-                self._calm = self._calm and not by_walls
+                self._calm = self._calm and not (by_walls or far)
                 self._pose = commanded
                 self.step_count += 1
                 self.time = self.step_count * cfg.dt
@@ -385,7 +388,7 @@ class World:
                     self.time))
             else:
                 substeps = self._simulate(start, displacement, turn, travel)
-                self._calm = self._calm and not by_walls
+                self._calm = self._calm and not (by_walls or far)
                 snap_error = self._land(commanded, end, angle0)
                 self.step_count += 1
                 self.time = self.step_count * cfg.dt

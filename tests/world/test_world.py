@@ -939,3 +939,61 @@ def test_the_free_disc_spares_a_random_agents_queries() -> None:
         xi = rng.uniform(-1.0, 1.0, 3) * (0.035, 0.035, 0.1)
         world.step(SE2.exp(xi), "body")
     assert len(queries) < 0.3 * 3000
+
+
+@pytest.mark.parametrize("seed", [0, 6])
+def test_skipping_next_to_a_fixed_box_and_circle_changes_nothing(seed: int) -> None:
+    """The red team's case: a 2 m arena with a fixed box and a fixed circle, commands of up
+    to 0.2 m and 0.5 rad in every frame. Runs with and without skipping parted on a contact
+    step (by 3e-8 m at step 1041 for seed 0, at step 1780 for seed 6) when only the walls'
+    proof, not a proof that nothing is near, started the robot's contacts afresh."""
+    import random
+
+    cfg = WorldConfig(arena=(2.0, 2.0), obstacles=(
+        Obstacle("box", 0.5, 0.0, 0.3, size=(0.3, 0.3)), Obstacle("circle", -0.5, 0.4,
+                                                                 radius=0.2)))
+    rng = random.Random(seed)
+    skip, sim = World(cfg), World(cfg.replace(skip_free_steps=False))
+    skipped = 0
+    for k in range(2000):
+        d = SE2.from_xytheta(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2),
+                             rng.uniform(-0.5, 0.5))
+        frame = rng.choice(FRAMES)
+        a, b = skip.step(d, frame), sim.step(d, frame)
+        assert np.array_equal(a.pose.params, b.pose.params), k
+        skipped += a.substeps == 0
+    assert skipped > 100
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_skipping_among_random_fixed_obstacles_changes_nothing_bit_for_bit(seed: int) -> None:
+    """Random fixed boxes and circles in random arenas, random legal commands in every frame
+    and target: skipping the steps proven free gives the very results of simulating every
+    step."""
+    rng = np.random.default_rng(seed + 1200)
+    while True:
+        side = float(rng.uniform(1.5, 4.0))
+        try:
+            cfg = WorldConfig(arena=(side, float(rng.uniform(1.5, 4.0))),
+                              obstacles=_random_obstacles(rng, int(rng.integers(1, 4)),
+                                                          movable=False),
+                              max_delta_translation=float(rng.uniform(0.05, 0.3)),
+                              max_delta_rotation=float(rng.uniform(0.1, 0.8)))
+            skip, sim = World(cfg), World(cfg.replace(skip_free_steps=False))
+            break
+        except ValueError:  # an obstacle over the start, or outside the arena
+            continue
+    skipped = touched = 0
+    for k in range(2500):
+        d = random_delta(rng, cfg)
+        frame, target = FRAMES[int(rng.integers(0, 3))], TARGETS[int(rng.integers(0, 2))]
+        try:
+            a = skip.step(d, frame, target)
+        except ValueError:  # (a world-frame turn far out can exceed max_step_travel)
+            continue
+        b = sim.step(d, frame, target)
+        assert np.array_equal(a.pose.params, b.pose.params), k
+        assert a.contact == b.contact and np.array_equal(a.contact_normal, b.contact_normal), k
+        skipped += a.substeps == 0
+        touched += a.contact
+    assert skipped > 200 and touched > 50  # both paths were exercised
