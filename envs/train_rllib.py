@@ -215,7 +215,9 @@ def load_policy(checkpoint: str | Path) -> _Policy:
     from ray.rllib.core.rl_module.rl_module import RLModule
 
     try:
-        module: Any = RLModule.from_checkpoint(_module_dir(path))  # a TorchRLModule
+        # (absolute: RLlib reads it through pyarrow, to which a relative path is a URI
+        # with an empty scheme)
+        module: Any = RLModule.from_checkpoint(_module_dir(path.resolve()))
     except Exception as err:  # a damaged checkpoint fails in many ways inside RLlib
         raise ValueError(f"model {path} does not load as an RLlib RLModule: "
                          f"{type(err).__name__}: {err}") from None

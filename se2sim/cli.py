@@ -421,17 +421,23 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.engine == "sb3" and args.env_runners is not None:
         return _fail("--env-runners is for --engine rllib (stable-baselines3 steps "
                      f"{'8 envs' if args.algo == 'ppo' else '1 env'} in this process)")
+    try:
+        from envs import train, train_rllib
+    except ImportError as err:
+        return _fail(f"the envs package is not importable ({err})")
+    try:  # the id and the engine's extra, before anything is written
+        train._check_env_id(args.env_id)
+        if args.engine == "rllib":
+            train_rllib._rllib()
+        else:
+            train._sb3()
+    except (ValueError, RuntimeError) as err:
+        return _fail(str(err))
     problem = _out_folder_problem(Path(args.out))
     if problem:
         return _fail(problem)
     try:
-        from envs import train
-    except ImportError as err:
-        return _fail(f"the envs package is not importable ({err})")
-    try:
         if args.engine == "rllib":
-            from envs import train_rllib
-
             result = train_rllib.train(args.env_id, steps=args.steps, seed=args.seed,
                                        out=Path(args.out), eval_every=args.eval_every,
                                        env_runners=args.env_runners or 1)

@@ -62,6 +62,14 @@ def test_bad_input_is_a_one_line_error_naming_the_argument(argv, names, capsys,
     assert not (tmp_path / "out").exists()
 
 
+def test_an_unknown_id_writes_nothing(tmp_path, capsys) -> None:
+    for engine in ("sb3", "rllib"):
+        out = tmp_path / engine
+        assert main(["train", "se2sim/Nope-v0", "--engine", engine, "--out", str(out)]) == 2
+        assert "unknown env id 'se2sim/Nope-v0'" in _error(capsys)
+        assert not out.exists()
+
+
 def test_bad_arguments_in_python_are_named_before_ray_starts(tmp_path) -> None:
     for kwargs, name in (({"env_runners": 0}, "env_runners"), ({"steps": 0}, "steps"),
                          ({"env_runners": True}, "env_runners")):
@@ -78,7 +86,7 @@ def test_without_the_extra_train_and_eval_name_it(capsys, tmp_path) -> None:
     out = tmp_path / "out"
     assert main(["train", ID, "--engine", "rllib", "--steps", "10", "--out", str(out)]) == 2
     assert "'rllib' extra" in _error(capsys)
-    assert not out.exists() or not list(out.iterdir())
+    assert not out.exists()  # (refused before anything was written)
     fake = tmp_path / "ckpt"
     (fake / "learner_group" / "learner" / "rl_module" / "default_policy").mkdir(parents=True)
     (fake / "rllib_checkpoint.json").write_text("{}")
@@ -112,7 +120,7 @@ def test_every_id_is_in_rays_env_registry() -> None:
 
 
 @needs_rllib
-def test_train_and_eval_from_the_command_line(tmp_path, capsys) -> None:
+def test_train_and_eval_from_the_command_line(tmp_path, capsys, monkeypatch) -> None:
     """A few thousand steps on one EnvRunner: every file of the stable-baselines3 path, the
     checkpoint folder as the model, and ``se2sim eval`` of it gives the last curve row."""
     out = tmp_path / "run"
@@ -141,6 +149,9 @@ def test_train_and_eval_from_the_command_line(tmp_path, capsys) -> None:
     for engine in ([], ["--engine", "rllib"]):  # found by what is on disk, or named
         assert main(["eval", str(stem), ID, *engine]) == 0
         assert last in capsys.readouterr().out  # the same policy as the last evaluation
+    monkeypatch.chdir(out)  # a relative path too (RLlib reads it through pyarrow)
+    assert main(["eval", stem.name, ID]) == 0
+    assert last in capsys.readouterr().out
     assert main(["eval", str(stem), "se2sim/Park-v0"]) == 2
     assert "observes shape (4,)" in _error(capsys)
 
