@@ -20,11 +20,12 @@ A spec file::
 ``controller = "model:PATH"`` runs a stable-baselines3 ``.zip`` written by ``se2sim train``
 (extra ``rl``), its deterministic action on the env's observation: ``PATH`` is read relative
 to the current folder (kept absolute, with the file's SHA-256 in ``sweep.json``, so that
-``--resume`` refuses another model's results), the algorithm comes from the side file
-``PATH.json`` that ``se2sim train`` writes beside it, or from ``run.algo = "ppo"|"sac"``
-for a model without one. The driver loads it once to check it (it loads, and its
-observation and action shapes are those of every cell's env: the box bounds may differ, as
-they follow the arena); each Ray task loads it once for its episodes, one torch thread. On
+``--resume`` refuses another model's results), the algorithm comes from
+``run.algo = "ppo"|"sac"`` if given, else from the side file that ``se2sim train`` writes
+beside the model: PATH with ``.json`` in place of its suffix (``m.json`` for ``m.zip``).
+The driver loads the model once to check it (it loads, and its observation and action
+shapes are those of every cell's env: the box bounds may differ, as they follow the
+arena); each Ray task loads it once for its episodes, one torch thread. On
 a cluster, PATH must be readable on every node (a shared folder).
 
 Everything is checked by ``parse_spec`` before any worker starts: a mistake is a
@@ -154,9 +155,12 @@ def load_spec(path: str | Path) -> SweepSpec:
     """The spec in TOML file ``path``; ``SpecError`` starting with the path for a bad one,
     ``OSError`` if it cannot be read."""
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    raw = path.read_bytes()
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as err:
+        raise SpecError(f"{path} is not UTF-8 text (byte {err.start}: "
+                        f"{raw[err.start:err.start + 1]!r})") from None
     except tomllib.TOMLDecodeError as err:
         raise SpecError(f"{path} is not valid TOML: {err}") from None
     try:
@@ -366,6 +370,15 @@ def _load_model(controller: str, path: str, algo: str | None) -> tuple[Any, str 
                         "is missing): pip install -e '.[rl]'") from None
     from envs import train
 
+    side = Path(path).with_suffix(".json")  # (where train.load_model reads the algorithm)
+    if algo is None and side.is_file():
+        try:
+            side_algo = json.loads(side.read_text(encoding="utf-8")).get("algo", "ppo")
+        except (OSError, ValueError, AttributeError):
+            side_algo = "ppo"  # (not a side file: train.load_model says so)
+        if side_algo not in ("ppo", "sac"):
+            raise SpecError(f"run.controller = {controller!r}: side file {side}: algo must "
+                            f"be 'ppo' or 'sac', got {side_algo!r}")
     try:
         return train.load_model(path, algo, algo_hint="run.algo = 'ppo' or 'sac'")
     except (ValueError, RuntimeError) as err:

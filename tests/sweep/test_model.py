@@ -140,6 +140,21 @@ def test_bad_model_is_one_line_naming_the_key(model_file: Path, change: dict[str
     assert "\n" not in message
 
 
+def test_a_side_file_naming_another_algorithm_is_named(model_file: Path) -> None:
+    # (red team: "algo must be one of ('ppo', 'sac'), got 'dqn'", no file named)
+    model = model_file.with_name("dqn.zip")
+    shutil.copy(model_file, model)
+    side = model.with_suffix(".json")  # dqn.json, not dqn.zip.json
+    side.write_text(json.dumps({"algo": "dqn", "env_id": ENV_ID}))
+    data = spec_data(model)
+    del data["run"]["algo"]
+    with pytest.raises(SpecError) as err:
+        parse_spec(data)
+    assert str(err.value) == (f"run.controller = 'model:{model}': side file {side}: algo "
+                              "must be 'ppo' or 'sac', got 'dqn'")
+    assert parse_spec(spec_data(model)).algo == "ppo"  # run.algo wins over the side file
+
+
 def test_model_acting_in_another_space(model_file: Path) -> None:
     from types import SimpleNamespace
 

@@ -146,6 +146,19 @@ def test_cli_bad_spec_exits_2_with_one_line(tmp_path: Path,
     assert "cannot read" in capsys.readouterr().err
 
 
+def test_a_spec_that_is_not_utf8_is_one_line_naming_the_file(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # (red team: a UnicodeDecodeError traceback, read outside load_spec's try)
+    spec = tmp_path / "s.toml"
+    spec.write_bytes(b"\xff\xfe bad")
+    with pytest.raises(SpecError, match=r"s\.toml is not UTF-8 text \(byte 0: b'\\xff'\)"):
+        load_spec(spec)
+    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"se2sim: error: {spec} is not UTF-8")
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize("run", [{"env": "se2sim/PoseReachObstacles-v0"},
                                  {"scenario": "reach"}])
 def test_a_world_the_physics_refuses_is_refused_before_any_worker(run: dict[str, Any]) -> None:
