@@ -493,6 +493,12 @@ def cmd_bench(_: argparse.Namespace) -> int:
 
 
 # -- sweep ------------------------------------------------------------------------------------
+def _notice(message: str) -> None:
+    """One line on stderr that is not an error (the command goes on)."""
+    print(f"se2sim: {_printable(' '.join(message.split()), 2000)}", file=sys.stderr,
+          flush=True)
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     """``se2sim sweep SPEC.toml``: the spec checked first, then its episodes on Ray."""
     from se2sim import sweep
@@ -506,7 +512,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     try:
         result = sweep.run_sweep(spec, Path(args.out), address=args.address,
                                  workers=args.workers, resume=args.resume,
-                                 record=args.record)
+                                 record=args.record, notice=_notice)
     except (sweep.SpecError, sweep.StoreError, sweep.SweepError) as err:
         return _fail(str(err))
     except OSError as err:

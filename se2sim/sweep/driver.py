@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -92,7 +93,8 @@ def _start_ray(address: str | None, workers: int | None) -> tuple[Any, bool, flo
 def run_sweep(spec: SweepSpec, out: str | Path, *, address: str | None = None,
               workers: int | None = None, resume: bool = False, record: bool = False,
               progress: bool = True, max_retries: int = MAX_RETRIES,
-              crash_marker: str | None = None, stop_after: int | None = None) -> SweepResult:
+              crash_marker: str | None = None, stop_after: int | None = None,
+              notice: Callable[[str], None] | None = None) -> SweepResult:
     """Run ``spec``'s tasks on Ray, writing each task's rows to ``out`` as it finishes.
 
     ``address``: a Ray cluster (default: the running Ray of this process, else a local one
@@ -102,11 +104,17 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, address: str | None = None,
     ``out / tasks.recording_name(cell, episode)`` (the workers write them: on a cluster,
     ``out`` must be a folder every node sees). Test hooks: ``crash_marker`` (see
     ``episodes.run_task``) and ``stop_after`` (raise ``SweepStopped`` after writing that
-    many task files). ``StoreError`` for an ``out`` that cannot hold the sweep;
+    many task files). ``notice`` is called with one line for each damaged task file that
+    ``resume`` moved aside (default: none). ``StoreError`` for an ``out`` that cannot hold
+    the sweep;
     ``SweepError`` if a task fails for good.
     """
     began = time.perf_counter()
     store = ResultStore(out, spec, resume=resume)
+    for damaged, aside in store.set_aside:
+        if notice is not None:
+            notice(f"{damaged} is damaged (not its task's rows): moved to {aside}, its "
+                   "task runs again")
     all_tasks = tasks(spec)
     done = store.done()
     todo = [t for t in all_tasks if t.key not in done]
@@ -168,6 +176,10 @@ def _run_on_ray(ray: Any, spec: SweepSpec, store: ResultStore, todo: list[Task],
                 if stop_after is not None and written >= stop_after:
                     raise SweepStopped(f"stopped after {written} task files (stop_after)")
     finally:
+        # the tasks still in flight are not cancelled: a cancel (forced or not) that
+        # races the task's completion has Ray complete it twice, a failed RAY_CHECK that
+        # ends the driver (exit 1, a C++ stack trace on stderr) instead of the one line
+        # for Ctrl-C. A local Ray started here is shut down next (its workers with it); on
+        # a cluster or a Ray of the caller's, at most ``cap`` tasks run on to their end and
+        # their rows are dropped (a task's file is only written here)
         bar.close()
-        for ref in in_flight:
-            ray.cancel(ref, force=True)

@@ -4,7 +4,9 @@
 ``part-c<cell>-k<chunk>.parquet``, one per task, each written to a temporary name and
 renamed into place (atomic on POSIX): a driver that dies loses no file it finished, leaves
 no half file, and a retried or repeated task rewrites its own file instead of adding rows.
-``pyarrow.parquet.read_table(OUT/results)`` reads the whole table.
+``pyarrow.parquet.read_table(OUT/results)`` reads the whole table. A resume reads every
+task file back first: one that is not its task's rows (truncated by a copy, a full disk) is
+moved to ``OUT/damaged/`` and its task run again.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import pyarrow.parquet as pq
 
 from se2sim.sweep.episodes import RESULT_COLUMNS
 from se2sim.sweep.spec import SweepSpec, jsonable
-from se2sim.sweep.tasks import Task
+from se2sim.sweep.tasks import Task, tasks
 
 __all__ = ["ResultStore", "StoreError", "rows_table", "schema"]
 
@@ -34,7 +36,8 @@ _TYPES: dict[str, pa.DataType] = {
 
 
 class StoreError(ValueError):
-    """``--out`` cannot hold this sweep (another sweep's results, or not a folder)."""
+    """``--out`` cannot hold this sweep (another sweep's results, results without their
+    ``sweep.json``, or not a folder)."""
 
 
 def _param_type(values: tuple[Any, ...]) -> pa.DataType | None:
@@ -83,7 +86,9 @@ def rows_table(spec: SweepSpec, rows: dict[str, list]) -> pa.Table:
 
 class ResultStore:
     """The results of ``spec`` under folder ``out`` (created). ``StoreError`` if ``out``
-    is a file, holds another sweep's results, or (unless ``resume``) holds any results."""
+    is a file, holds another sweep's results or results without a ``sweep.json``, or
+    (unless ``resume``) holds any results. With ``resume``, damaged task files are moved
+    aside first (``set_aside``)."""
 
     def __init__(self, out: str | Path, spec: SweepSpec, *, resume: bool = False) -> None:
         self.out = Path(out)
@@ -98,14 +103,44 @@ class ResultStore:
         self.parts.mkdir(parents=True, exist_ok=True)
         meta = self.out / "sweep.json"
         text = spec.to_json()
-        if meta.exists() and meta.read_text(encoding="utf-8") != text and self.done():
+        if self.done() and not meta.exists():
+            raise StoreError(f"--out {self.out} holds task results but no sweep.json: "
+                             "which sweep they belong to is unknown, use another --out")
+        if meta.exists() and meta.read_bytes() != text.encode("utf-8") and self.done():
             raise StoreError(f"--out {self.out} holds the results of another sweep (its "
                              "sweep.json differs from this spec): use another --out")
+        #: ``(damaged file, where it was moved)`` of each task file that ``resume`` found
+        #: unreadable, or not that task's rows (a truncated copy, a full disk): run again
+        self.set_aside: list[tuple[Path, Path]] = []
+        if resume:
+            self._set_aside_damaged()
         if self.done() and not resume:
             raise StoreError(f"--out {self.out} already holds {len(self.done())} task "
                              "results of this sweep: --resume completes them, or use "
                              "another --out")
         _atomic_write(meta, text.encode("utf-8"))
+
+    def _set_aside_damaged(self) -> None:
+        """Move each task file that does not read back as its task's rows to
+        ``OUT/damaged/`` (so that the task counts as not done, and runs again)."""
+        counts = {t.key: t.count for t in tasks(self.spec)}
+        for path in sorted(self.parts.iterdir()):
+            m = _PART.fullmatch(path.name)
+            if not m:
+                continue
+            cell, chunk = int(m.group(1)), int(m.group(2))
+            try:
+                table = pq.read_table(path, schema=self.schema)
+                good = (table.num_rows == counts.get((cell, chunk))
+                        and set(table.column("cell").to_pylist()) == {cell}
+                        and set(table.column("chunk").to_pylist()) == {chunk})
+            except (pa.ArrowException, OSError, ValueError):
+                good = False
+            if not good:
+                aside = self.out / "damaged" / path.name
+                aside.parent.mkdir(exist_ok=True)
+                os.replace(path, aside)
+                self.set_aside.append((path, aside))
 
     def done(self) -> set[tuple[int, int]]:
         """The ``(cell, chunk)`` of every task whose file is written."""
@@ -123,8 +158,12 @@ class ResultStore:
         cell, chunk = task.key
         path = self.parts / f"part-c{cell:07d}-k{chunk:06d}.parquet"
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        pq.write_table(table, tmp)
-        os.replace(tmp, path)
+        try:
+            pq.write_table(table, tmp)
+            os.replace(tmp, path)
+        except BaseException:  # (Ctrl-C mid-write too: no half file left behind)
+            tmp.unlink(missing_ok=True)
+            raise
         return path
 
     def table(self) -> pa.Table:
