@@ -130,10 +130,12 @@ def load_model(model_path: str | Path, algo: str | None = None,
                                               else "no such file"))
     meta = path.with_suffix(".json")
     trained_on = None
+    from_side = False
     if meta.is_file():
         try:
             side = json.loads(meta.read_text())
             trained_on = side.get("env_id")
+            from_side = algo is None
             algo = algo or side["algo"]
         except (ValueError, KeyError, TypeError, AttributeError) as err:
             if algo is None:
@@ -142,6 +144,8 @@ def load_model(model_path: str | Path, algo: str | None = None,
     if algo is None:
         raise ValueError(f"model {path}: no {meta.name} beside it, pass the algorithm "
                          f"({algo_hint})")
+    if from_side and algo not in ALGOS:
+        raise ValueError(f"side file {meta}: algo must be one of {ALGOS}, got {algo!r}")
     algo_class = _algo_class(algo)
     try:
         model = algo_class.load(path, device="cpu")

@@ -455,8 +455,10 @@ def cmd_train(args: argparse.Namespace) -> int:
     print(f"{args.algo}{engine} on {args.env_id}: success {result.final_success:.0%} on "
           f"{len(train.EVAL_SEEDS)} evaluation seeds after {result.curve[-1][0]} steps "
           f"({reached}), {result.wall_seconds:.0f} s")
-    _print_outputs([p for p in (result.model_path, result.curve_path, result.figure_path,
-                                result.recording_path) if p is not None])
+    side = result.model_path.with_suffix(".json")  # (what was trained, and how)
+    _print_outputs([p for p in (result.model_path, side, result.curve_path,
+                                result.figure_path, result.recording_path)
+                    if p is not None and p.exists()])
     return 0
 
 

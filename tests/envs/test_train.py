@@ -84,6 +84,10 @@ def test_eval_errors_are_one_line_messages(tmp_path, capsys) -> None:
     (tmp_path / "m.json").write_text("{}")
     assert main(["eval", str(model), "se2sim/PoseReach-v0"]) == 2
     assert "not a side file" in capsys.readouterr().err
+    (tmp_path / "m.json").write_text('{"algo": "dqn"}')
+    assert main(["eval", str(model), "se2sim/PoseReach-v0"]) == 2
+    assert f"side file {tmp_path / 'm.json'}: algo must be one of ('ppo', 'sac'), got 'dqn'" \
+        in capsys.readouterr().err
     pytest.importorskip("stable_baselines3",
                         reason="stable-baselines3 is in the 'rl' extra: pip install -e '.[rl]'")
     assert main(["eval", str(model), "se2sim/PoseReach-v0", "--algo", "ppo"]) == 2

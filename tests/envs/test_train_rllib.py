@@ -30,7 +30,8 @@ RLLIB = _rllib_imports()
 needs_rllib = pytest.mark.skipif(
     not RLLIB, reason="ray.rllib does not import: RLlib is in the 'rllib' extra, in its own "
                       "venv (ray[rllib] 2.61 pins gymnasium 1.2.2): python3 -m venv "
-                      ".venv-rllib && pip install -e '.[dev,rllib]'")
+                      ".venv-rllib && . .venv-rllib/bin/activate && pip install -e "
+                      "'.[dev,rllib]'")
 ID = "se2sim/PoseReach-v0"
 
 

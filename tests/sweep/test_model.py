@@ -205,3 +205,25 @@ def test_cli_missing_model_exits_2_before_anything_runs(
     assert err.count("\n") == 1
     assert "run.controller" in err and "no such file" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_example_policy_spec_runs_with_a_model_in_its_place(model_file: Path,
+                                                                monkeypatch) -> None:
+    """scenarios/sweeps/trained_policy.toml, with its model where `se2sim train` puts it
+    (run from a folder holding logs/PoseReach-v0-ppo-s0.zip and its side file): 6 cells of
+    10 episodes, every episode run."""
+    import tomllib
+
+    from se2sim.sweep import load_spec
+
+    example = Path(__file__).parents[2] / "scenarios" / "sweeps" / "trained_policy.toml"
+    controller = tomllib.loads(example.read_text())["run"]["controller"]
+    model = model_file.parent / controller.removeprefix("model:")
+    model.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy(model_file.with_name("sided.zip"), model)
+    shutil.copy(model_file.with_name("sided.json"), model.with_suffix(".json"))
+    monkeypatch.chdir(model_file.parent)
+    spec = load_spec(example)
+    assert len(spec.cells()) == 6 and spec.episodes == 10
+    table = run_serial(spec)
+    assert table.num_rows == 60
