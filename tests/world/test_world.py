@@ -15,7 +15,7 @@ import math
 import os
 import subprocess
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -809,6 +809,38 @@ def test_reset_label_reaches_observers_and_is_type_checked():
         world.reset(label=3)
 
 
+def _in_lockstep(one: World, other: World, rng: np.random.Generator,
+                 delta: Callable[[int], SE2], steps: int,
+                 before: Callable[[], None] = lambda: None,
+                 ) -> Iterator[tuple[int, Any, Any]]:
+    """Command ``delta(k)`` in a random frame and target, step after step, in two worlds
+    (``before`` runs before each step); yield each step's ``(k, one's result, other's)``,
+    their poses checked equal bit for bit (a command whose path exceeds
+    ``max_step_travel`` is refused by both, and left out)."""
+    for k in range(steps):
+        d = delta(k)
+        frame, target = FRAMES[int(rng.integers(0, 3))], TARGETS[int(rng.integers(0, 2))]
+        before()
+        try:
+            a = one.step(d, frame, target)
+        except ValueError:  # (a world-frame turn far out can exceed max_step_travel)
+            with pytest.raises(ValueError):
+                other.step(d, frame, target)
+            continue
+        b = other.step(d, frame, target)
+        assert np.array_equal(a.pose.params, b.pose.params), k
+        yield k, a, b
+
+
+def _skipping_and_simulating(cfg: WorldConfig, rng: np.random.Generator,
+                             delta: Callable[[int], SE2], steps: int = 2500,
+                             ) -> Iterator[tuple[int, Any, Any]]:
+    """``_in_lockstep`` of a world that skips the steps it proves free and one that
+    simulates every step."""
+    yield from _in_lockstep(World(cfg), World(cfg.replace(skip_free_steps=False)), rng,
+                            delta, steps)
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_skipping_near_walls_changes_nothing_bit_for_bit(seed: int) -> None:
     """Walls only, random footprints and arenas, random legal commands at and under the
@@ -821,19 +853,14 @@ def test_skipping_near_walls_changes_nothing_bit_for_bit(seed: int) -> None:
     cfg = WorldConfig(obstacles=(), robot=robot, arena=(side, float(rng.uniform(1.0, 3.0))),
                       max_delta_translation=float(rng.uniform(0.02, 0.3)),
                       max_delta_rotation=float(rng.uniform(0.05, 0.8)))
-    skip, sim = World(cfg), World(cfg.replace(skip_free_steps=False))
     skipped_near_walls = 0
-    for k in range(2500):
-        d = random_delta(rng, cfg) if k % 3 else SE2.from_xytheta(  # at the limits
+
+    def delta(k: int) -> SE2:
+        return random_delta(rng, cfg) if k % 3 else SE2.from_xytheta(  # at the limits
             cfg.max_delta_translation * float(rng.choice([-1.0, 1.0])), 0.0,
             cfg.max_delta_rotation * float(rng.choice([-1.0, 1.0])))
-        frame, target = FRAMES[int(rng.integers(0, 3))], TARGETS[int(rng.integers(0, 2))]
-        try:
-            a = skip.step(d, frame, target)
-        except ValueError:  # (a world-frame turn far out can exceed max_step_travel)
-            continue
-        b = sim.step(d, frame, target)
-        assert np.array_equal(a.pose.params, b.pose.params), k
+
+    for k, a, b in _skipping_and_simulating(cfg, rng, delta):
         if a.substeps == 0:
             assert not b.contact, k
             w, h = cfg.arena
@@ -909,19 +936,13 @@ def test_the_free_disc_changes_nothing_bit_for_bit(seed: int, movable: bool) -> 
 
     trusting._scene.clearance = counted  # type: ignore[method-assign]
     steps = 0
-    for k in range(3000):
-        d = random_delta(rng, cfg)
-        frame, target = FRAMES[int(rng.integers(0, 3))], TARGETS[int(rng.integers(0, 2))]
-        querying._clearance = -math.inf  # no disc: a query at every step
-        try:
-            a = trusting.step(d, frame, target)
-        except ValueError:  # (a world-frame turn far out can exceed max_step_travel)
-            with pytest.raises(ValueError):
-                querying.step(d, frame, target)
-            continue
-        b = querying.step(d, frame, target)
+
+    def no_disc() -> None:  # a query at every step
+        querying._clearance = -math.inf
+
+    for k, a, b in _in_lockstep(trusting, querying, rng, lambda _: random_delta(rng, cfg),
+                                3000, no_disc):
         steps += 1
-        assert np.array_equal(a.pose.params, b.pose.params), k
         assert (a.contact, a.substeps) == (b.contact, b.substeps), k
         assert np.array_equal(a.obstacle_poses.params, b.obstacle_poses.params), k
     assert steps > 2000
@@ -979,20 +1000,12 @@ def test_skipping_among_random_fixed_obstacles_changes_nothing_bit_for_bit(seed:
                                                           movable=False),
                               max_delta_translation=float(rng.uniform(0.05, 0.3)),
                               max_delta_rotation=float(rng.uniform(0.1, 0.8)))
-            skip, sim = World(cfg), World(cfg.replace(skip_free_steps=False))
+            World(cfg)
             break
         except ValueError:  # an obstacle over the start, or outside the arena
             continue
     skipped = touched = 0
-    for k in range(2500):
-        d = random_delta(rng, cfg)
-        frame, target = FRAMES[int(rng.integers(0, 3))], TARGETS[int(rng.integers(0, 2))]
-        try:
-            a = skip.step(d, frame, target)
-        except ValueError:  # (a world-frame turn far out can exceed max_step_travel)
-            continue
-        b = sim.step(d, frame, target)
-        assert np.array_equal(a.pose.params, b.pose.params), k
+    for k, a, b in _skipping_and_simulating(cfg, rng, lambda _: random_delta(rng, cfg)):
         assert a.contact == b.contact and np.array_equal(a.contact_normal, b.contact_normal), k
         skipped += a.substeps == 0
         touched += a.contact
