@@ -106,8 +106,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, *, address: str | None = None,
     ``episodes.run_task``) and ``stop_after`` (raise ``SweepStopped`` after writing that
     many task files). ``notice`` is called with one line for each damaged task file that
     ``resume`` moved aside (default: none). ``StoreError`` for an ``out`` that cannot hold
-    the sweep;
-    ``SweepError`` if a task fails for good.
+    the sweep; ``SweepError`` if a task fails for good.
     """
     began = time.perf_counter()
     store = ResultStore(out, spec, resume=resume)
