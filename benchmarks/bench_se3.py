@@ -13,6 +13,11 @@ per-round range of each ratio.
    float64, results waited for). spatialmath has no native batch (a list of matrices): not
    timed batched.
 
+The single-element table has a column ``se2sim-py``: se2sim with ``SE2SIM_PURE_PYTHON=1``,
+its Python formulas for the single SE3 compose in place of the compiled one (the C extension
+``se2sim.lie._native``), for what the C saves; the goals are judged on ``se2sim``, as
+installed, and the header says whether its compose is compiled.
+
 Before any timing one ``--check`` process checks every peer's results against se2sim's
 (matrices and tangents within 1e-9). A peer that is not installed is skipped, saying so.
 Then the goals are printed, each ``met`` or ``NOT MET``.
@@ -49,8 +54,12 @@ TARGET_S = 0.02
 ROUNDS, ROUNDS_QUICK = 9, 3
 OPS = ("compose", "exp", "log")
 GROUPS = ("SO3", "SE3")
-WORKERS = {"se2sim": ("se2sim",), "spatialmath": ("spatialmath",), "scipy": ("scipy",),
-           "jaxlie": ("jax", "jaxlie")}
+WORKERS = {"se2sim": ("se2sim",), "se2sim-py": ("se2sim",), "spatialmath": ("spatialmath",),
+           "scipy": ("scipy",), "jaxlie": ("jax", "jaxlie")}
+# se2sim-py: se2sim with SE2SIM_PURE_PYTHON=1, its Python formulas for the single SE3 compose
+# in place of the C one (se2sim.lie._native); single ops only (its batches are se2sim's).
+# Shown for what the C saves; no goal is judged on it.
+PURE_ENV = {"se2sim-py": {"SE2SIM_PURE_PYTHON": "1"}}
 W1, W2 = (0.1, 0.2, 0.3), (0.3, -0.2, 0.5)  # rotation vectors [rad]
 X1, X2 = (1.0, 2.0, 3.0, 0.1, 0.2, 0.3), (0.5, -1.0, 2.0, 0.3, -0.2, 0.5)  # (v, ω)
 
@@ -155,7 +164,7 @@ def jaxlie_ops(batch: bool) -> Ops:
     return out
 
 
-BUILDERS = {"se2sim": se2sim_ops, "spatialmath": spatialmath_ops, "scipy": scipy_ops,
+BUILDERS = {"se2sim": se2sim_ops, "se2sim-py": se2sim_ops, "spatialmath": spatialmath_ops, "scipy": scipy_ops,
             "jaxlie": jaxlie_ops}
 
 
@@ -174,6 +183,8 @@ def worker(lib: str) -> dict[str, Any]:
     """{"single": {group: {op: µs}}, "batch": {group: {op: ns per element}}}."""
     out: dict[str, Any] = {}
     for part, batch, scale in (("single", False, 1e6), ("batch", True, 1e9 / N)):
+        if batch and lib in PURE_ENV:
+            continue
         ops = BUILDERS[lib](batch)
         out[part] = {g: {op: time_op(fn) * scale for op, (fn, _) in table.items()}
                      for g, table in ops.items()}
@@ -188,7 +199,7 @@ def check(libs: list[str]) -> None:
     for batch in (False, True):
         ref = se2sim_ops(batch)
         for lib in order:
-            if lib == "se2sim":
+            if lib in ("se2sim", *PURE_ENV):  # se2sim-py's bits are se2sim's (tests)
                 continue
             for g, table in BUILDERS[lib](batch).items():
                 worst = 0.0
@@ -230,9 +241,10 @@ def installed(lib: str) -> bool:
     return all(importlib.util.find_spec(m) is not None for m in WORKERS[lib])
 
 
-def run_self(*args: str) -> subprocess.CompletedProcess[str]:
+def run_self(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, os.path.abspath(__file__), *args],
-                          capture_output=True, text=True, check=False)
+                          capture_output=True, text=True, check=False,
+                          env={**os.environ, **(env or {})})
 
 
 def run_rounds(libs: list[str], rounds: int) -> dict[str, Any]:
@@ -240,7 +252,7 @@ def run_rounds(libs: list[str], rounds: int) -> dict[str, Any]:
     found: dict[str, Any] = {"single": {}, "batch": {}}
     for r in range(rounds):
         for lib in libs[r % len(libs):] + libs[: r % len(libs)]:
-            done = run_self("--worker", lib)
+            done = run_self("--worker", lib, env=PURE_ENV.get(lib))
             if done.returncode != 0:
                 sys.exit(f"worker {lib} failed:\n{done.stderr}")
             result = json.loads(done.stdout.strip().splitlines()[-1])
@@ -337,6 +349,10 @@ def main() -> None:
     print(f"  python {platform.python_version()}, numpy {np.__version__}, "
           f"cpu_count {os.cpu_count()}; {rounds} rounds, one fresh process per library and "
           f"round; batch N = {N}")
+    from se2sim.lie import se3
+
+    print("  se2sim single SE3 compose: " + ("compiled (se2sim.lie._native)" if se3.NATIVE else
+          "its Python formulas (se2sim.lie._native not built: pip install -e .)"))
     for pkg in ("spatialmath-python", "scipy", "jax", "jaxlie"):
         try:
             print(f"  {pkg} {metadata.version(pkg)}")

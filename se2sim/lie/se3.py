@@ -7,14 +7,15 @@ translation three floats (a tuple) for a single pose or a ``(..., 3)`` array for
 ``(R1, t1)(R2, t2) = (R1 R2, t1 + R1 t2)`` is one quaternion product (four complex
 products) and one rotation of a vector (``_quat.rotate``: 30 real steps).
 
-Single compose, measured (python 3.11, ``timeit`` minima, same process): ≈ 0.76 µs, against
-≈ 2.9 µs for spatialmath's ``SE3 * SE3`` (``bench_se3.py``, own processes, medians: 0.87
-against 3.17 µs, 3.8×: short of its 5× goal). Its parts: 33 float steps (≈ 4–5 ns each),
-the four complex products, two sums and two conjugates of the quaternion product (≈ 165 ns),
-four ``.real``/``.imag`` reads (≈ 17 ns each), making the result object (≈ 80 ns) and the
-call and type checks (≈ 100 ns). No formula with fewer Python steps was found: complex
-arithmetic for the rotation (17 steps) is slower, as CPython 3.11 specialises float
-arithmetic and not complex.
+Single compose is compiled: ``_native.compose`` (C, built by ``pip install``) gives
+``_compose_single``'s bits, the Python formulas, in one call: ≈ 0.2 µs against ≈ 0.8 µs for
+the Python formulas and ≈ 2.9 µs for spatialmath's ``SE3 * SE3`` (``bench_se3.py``). The
+Python formulas are at CPython 3.11's floor: 33 float steps, four complex products, four
+``.real``/``.imag`` reads, the result object and the call; no formula with fewer Python
+steps was found (complex arithmetic for the rotation, 17 steps, is slower, as CPython 3.11
+specialises float arithmetic and not complex; a rotation matrix, 9 floats, is no faster).
+Without a C compiler the install goes on and the Python formulas run (``NATIVE`` is
+``False``; ``SE2SIM_PURE_PYTHON=1`` chooses them too).
 
 Tangent vectors are ``ξ = (v, ω) = (vx, vy, vz, ωx, ωy, ωz)`` [m, m, m, rad, rad, rad];
 ``Exp(ξ) = (Exp(ω), V(ω) v)`` with the left Jacobian ``V`` written without cancellation
@@ -24,6 +25,7 @@ Tangent vectors are ``ξ = (v, ω) = (vx, vy, vz, ωx, ωy, ωz)`` [m, m, m, rad
 from __future__ import annotations
 
 import math
+import os
 import struct
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -265,34 +267,8 @@ class SE3:
     def __matmul__(self, other: Any) -> Any:
         """``T @ U`` composes poses; ``T @ p`` maps points ``p`` ``(..., 3)`` [m]."""
         if type(other) is SE3:
-            t2 = other._t
-            t1 = self._t
-            if type(t2) is tuple and type(t1) is tuple:
-                # Single poses, inline: the formulas of _quat.qmul and _quat.rotate, with
-                # no tuple packing, c = 2 u × p as a sum (exact, as 2.0 * is) and the
-                # constructor's work skipped (33 float steps, 6 complex, 2 conjugates).
-                a1 = self._a
-                b1 = self._b
-                px, py, pz = t2
-                w = a1.real
-                ux = a1.imag
-                uy = b1.real
-                uz = b1.imag
-                cx = uy * pz - uz * py
-                cy = uz * px - ux * pz
-                cz = ux * py - uy * px
-                cx += cx
-                cy += cy
-                cz += cz
-                x1, y1, z1 = t1
-                a2 = other._a
-                b2 = other._b
-                out = _new(SE3)
-                out._a = a1 * a2 - b1 * b2.conjugate()
-                out._b = a1 * b2 + b1 * a2.conjugate()
-                out._t = (x1 + (px + w * cx + (uy * cz - uz * cy)),
-                          y1 + (py + w * cy + (uz * cx - ux * cz)),
-                          z1 + (pz + w * cz + (ux * cy - uy * cx)))
+            out = _compose(self, other)  # single poses; None for a batch
+            if out is not None:
                 return out
         if isinstance(other, SE3):
             try:
@@ -461,6 +437,40 @@ def require_se3(name: str, value: Any) -> SE3:
     return value
 
 
+def _compose_single(T1: SE3, T2: SE3) -> SE3 | None:
+    """``T1 @ T2`` for two single poses, else ``None``: the formulas of ``_quat.qmul`` and
+    ``_quat.rotate`` inline, with no tuple packing and ``c = 2 u × p`` as a sum (exact, as
+    ``2.0 *`` is); 33 float steps, 6 complex, 2 conjugates. ``_native.compose`` gives the
+    same bits in one C call; this runs where it is not built (or ``SE2SIM_PURE_PYTHON=1``)."""
+    t2 = T2._t
+    t1 = T1._t
+    if type(t2) is not tuple or type(t1) is not tuple:
+        return None
+    a1 = T1._a
+    b1 = T1._b
+    px, py, pz = t2
+    w = a1.real
+    ux = a1.imag
+    uy = b1.real
+    uz = b1.imag
+    cx = uy * pz - uz * py
+    cy = uz * px - ux * pz
+    cz = ux * py - uy * px
+    cx += cx
+    cy += cy
+    cz += cz
+    x1, y1, z1 = t1
+    a2 = T2._a
+    b2 = T2._b
+    out = _new(SE3)
+    out._a = a1 * a2 - b1 * b2.conjugate()
+    out._b = a1 * b2 + b1 * a2.conjugate()
+    out._t = (x1 + (px + w * cx + (uy * cz - uz * cy)),
+              y1 + (py + w * cy + (uz * cx - ux * cz)),
+              z1 + (pz + w * cz + (ux * cy - uy * cx)))
+    return out
+
+
 def _same_batch(pose: SE3, other: SE3) -> None:
     shape = other.shape
     if shape and shape != pose.shape:
@@ -489,3 +499,20 @@ def _index_batch(index: Any) -> Any:
     if any(p is Ellipsis for p in parts):
         return (*parts, slice(None))
     return parts
+
+
+def _native_compose() -> Any:
+    """The single-pose compose: ``_native.compose`` where the C extension is built (and
+    ``SE2SIM_PURE_PYTHON`` is unset), else ``_compose_single``; the two agree bit for bit."""
+    if os.environ.get("SE2SIM_PURE_PYTHON", "") not in ("", "0"):
+        return _compose_single
+    try:
+        from se2sim.lie import _native
+    except ImportError:
+        return _compose_single
+    _native.bind(SE3)
+    return _native.compose
+
+
+_compose = _native_compose()
+NATIVE: bool = _compose is not _compose_single  # whether the compiled compose is in use

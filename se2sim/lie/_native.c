@@ -1,0 +1,170 @@
+/* se2sim.lie._native: the single-pose SE3 compose, compiled.
+ *
+ * SE3 stores a single pose as three slots: _a, _b (the unit quaternion as a complex pair,
+ * q = a + b j with a = w + x i, b = y + z i) and _t (a tuple of three floats). In CPython
+ * 3.11 that compose costs about 0.7 us, and at least as much in any other Python formula
+ * tried (se3.py's module docstring); here it is one C call.
+ *
+ * compose(T1, T2) gives the bits of se3._compose_single, the Python formulas, operation for
+ * operation: the same products and sums in the same order, each rounded once (the build
+ * turns off floating-point contraction, so no product is fused into an FMA). It returns None
+ * when either argument is not a single pose of the bound class, and the caller goes on with
+ * its batched path.
+ *
+ * bind(SE3) records the class and the offsets of its three slots, read from the slots'
+ * member descriptors; se3.py calls it once at import.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <structmember.h>
+
+static PyTypeObject *bound_type = NULL;
+static Py_ssize_t offset_a, offset_b, offset_t;
+
+static int
+slot_offset(PyObject *type, const char *name, Py_ssize_t *offset)
+{
+    PyObject *descr = PyObject_GetAttrString(type, name);
+    if (descr == NULL) {
+        return -1;
+    }
+    if (Py_TYPE(descr) != &PyMemberDescr_Type
+        || ((PyMemberDescrObject *)descr)->d_member->type != T_OBJECT_EX) {
+        PyErr_Format(PyExc_TypeError, "bind: %R.%s is not a __slots__ slot", type, name);
+        Py_DECREF(descr);
+        return -1;
+    }
+    *offset = ((PyMemberDescrObject *)descr)->d_member->offset;
+    Py_DECREF(descr);
+    return 0;
+}
+
+static PyObject *
+bind(PyObject *module, PyObject *type)
+{
+    Py_ssize_t a, b, t;
+    if (!PyType_Check(type)) {
+        PyErr_Format(PyExc_TypeError, "bind: expected a class, got %R", type);
+        return NULL;
+    }
+    if (slot_offset(type, "_a", &a) < 0 || slot_offset(type, "_b", &b) < 0
+        || slot_offset(type, "_t", &t) < 0) {
+        return NULL;
+    }
+    Py_INCREF(type);
+    Py_XSETREF(bound_type, (PyTypeObject *)type);
+    offset_a = a;
+    offset_b = b;
+    offset_t = t;
+    Py_RETURN_NONE;
+}
+
+#define SLOT(obj, offset) (*(PyObject **)((char *)(obj) + (offset)))
+
+/* The parts of a single pose, or 0 when obj is a batch (or a half-built object). */
+static int
+single_parts(PyObject *obj, Py_complex *a, Py_complex *b, double t[3])
+{
+    PyObject *pa = SLOT(obj, offset_a), *pb = SLOT(obj, offset_b), *pt = SLOT(obj, offset_t);
+    if (pa == NULL || pb == NULL || pt == NULL || !PyComplex_CheckExact(pa)
+        || !PyComplex_CheckExact(pb) || !PyTuple_CheckExact(pt) || PyTuple_GET_SIZE(pt) != 3) {
+        return 0;
+    }
+    for (int i = 0; i < 3; i++) {
+        PyObject *ti = PyTuple_GET_ITEM(pt, i);
+        if (!PyFloat_CheckExact(ti)) {
+            return 0;
+        }
+        t[i] = PyFloat_AS_DOUBLE(ti);
+    }
+    *a = ((PyComplexObject *)pa)->cval;
+    *b = ((PyComplexObject *)pb)->cval;
+    return 1;
+}
+
+/* CPython's complex product, _Py_c_prod: (ar br - ai bi) + (ar bi + ai br) i. */
+static Py_complex
+cmul(Py_complex x, Py_complex y)
+{
+    Py_complex r;
+    r.real = x.real * y.real - x.imag * y.imag;
+    r.imag = x.real * y.imag + x.imag * y.real;
+    return r;
+}
+
+static Py_complex
+conj(Py_complex x)
+{
+    x.imag = -x.imag;
+    return x;
+}
+
+static PyObject *
+compose(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (nargs != 2) {
+        PyErr_Format(PyExc_TypeError, "compose takes 2 arguments (%zd given)", nargs);
+        return NULL;
+    }
+    PyObject *left = args[0], *right = args[1];
+    Py_complex a1, b1, a2, b2;
+    double t1[3], p[3];
+    if (bound_type == NULL || Py_TYPE(left) != bound_type || Py_TYPE(right) != bound_type
+        || !single_parts(left, &a1, &b1, t1) || !single_parts(right, &a2, &b2, p)) {
+        Py_RETURN_NONE;
+    }
+    /* Rotate p by q1, as se3._compose_single: c = 2 u x p, p + w c + u x c. */
+    const double w = a1.real, ux = a1.imag, uy = b1.real, uz = b1.imag;
+    double cx = uy * p[2] - uz * p[1];
+    double cy = uz * p[0] - ux * p[2];
+    double cz = ux * p[1] - uy * p[0];
+    cx += cx;
+    cy += cy;
+    cz += cz;
+    const double x = t1[0] + (p[0] + w * cx + (uy * cz - uz * cy));
+    const double y = t1[1] + (p[1] + w * cy + (uz * cx - ux * cz));
+    const double z = t1[2] + (p[2] + w * cz + (ux * cy - uy * cx));
+    /* q1 q2 for complex pairs: (a1 a2 - b1 conj(b2), a1 b2 + b1 conj(a2)). */
+    Py_complex m = cmul(a1, a2), n = cmul(b1, conj(b2));
+    const Py_complex a = {m.real - n.real, m.imag - n.imag};
+    m = cmul(a1, b2);
+    n = cmul(b1, conj(a2));
+    const Py_complex b = {m.real + n.real, m.imag + n.imag};
+
+    PyObject *oa = PyComplex_FromCComplex(a);
+    PyObject *ob = PyComplex_FromCComplex(b);
+    PyObject *ot = Py_BuildValue("(ddd)", x, y, z);
+    PyObject *out = NULL;
+    if (oa != NULL && ob != NULL && ot != NULL) {
+        out = bound_type->tp_alloc(bound_type, 0);
+    }
+    if (out == NULL) {
+        Py_XDECREF(oa);
+        Py_XDECREF(ob);
+        Py_XDECREF(ot);
+        return NULL;
+    }
+    SLOT(out, offset_a) = oa;
+    SLOT(out, offset_b) = ob;
+    SLOT(out, offset_t) = ot;
+    return out;
+}
+
+static PyMethodDef methods[] = {
+    {"bind", bind, METH_O,
+     "bind(cls): the class whose single poses compose() composes (reads its slot offsets)."},
+    {"compose", (PyCFunction)(void (*)(void))compose, METH_FASTCALL,
+     "compose(T1, T2): T1 @ T2 for two single poses of the bound class, else None."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module_def = {
+    PyModuleDef_HEAD_INIT, "_native",
+    "The single-pose SE3 compose, compiled (bit for bit se3._compose_single).", -1, methods,
+};
+
+PyMODINIT_FUNC
+PyInit__native(void)
+{
+    return PyModule_Create(&module_def);
+}

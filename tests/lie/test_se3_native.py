@@ -1,0 +1,229 @@
+"""The compiled single-pose SE3 compose (``se2sim.lie._native``) against its Python formulas.
+
+``_native.compose`` must give ``_compose_single``'s bits on every input, legal or not (unit
+and non-unit quaternions, magnitudes from 1e-300 to 1e300, signed zeros, inf, nan), hand
+batches back to the Python path, keep reference counts and memory steady, and fail cleanly
+on misuse. The oracle for the values themselves is the 4×4 matrix product (test_se3.py);
+here the oracle is the Python formula, operation for operation.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import os
+import struct
+import subprocess
+import sys
+import tracemalloc
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import se2sim.lie.se3 as se3_module
+from se2sim.lie.se3 import SE3, _compose_single
+from se2sim.lie.so3 import SO3
+
+try:
+    from se2sim.lie import _native as native
+except ImportError:  # test_the_extension_is_built_and_in_use fails and says so
+    native = None
+else:
+    native.bind(SE3)  # as se3 does at import (skipped there under SE2SIM_PURE_PYTHON)
+
+PURE = os.environ.get("SE2SIM_PURE_PYTHON", "") not in ("", "0")
+needs_native = pytest.mark.skipif(native is None, reason="se2sim.lie._native is not built")
+
+
+def raw_pose(a: complex, b: complex, t: tuple[float, float, float]) -> SE3:
+    """A single pose with these exact parts, unchecked (as the group's own results are)."""
+    T = object.__new__(SE3)
+    T._a, T._b, T._t = a, b, t
+    return T
+
+
+def bits(T: SE3) -> bytes:
+    """The pose's seven numbers, bit for bit; every nan reads as one pattern (the payload
+    of a nan is not a result)."""
+    values = [T._a.real, T._a.imag, T._b.real, T._b.imag, *T._t]
+    return struct.pack("7d", *(math.nan if math.isnan(x) else x for x in values))
+
+
+def test_the_extension_is_built_and_in_use() -> None:
+    """A checkout installed with ``pip install -e .`` builds it (gcc); where it is missing,
+    SE3 @ SE3 falls back to Python, about 4× slower, and this test says so."""
+    assert native is not None, "se2sim.lie._native is not built: reinstall, pip install -e ."
+    if PURE:
+        pytest.skip("SE2SIM_PURE_PYTHON is set")
+    assert se3_module.NATIVE, "se2sim.lie._native did not load: reinstall with pip install -e ."
+    assert se3_module._compose is native.compose
+
+
+def random_parts(rng: np.random.Generator) -> tuple[complex, complex, tuple[float, ...]]:
+    """One draw from the whole input space: mostly unit quaternions and metre-scale
+    translations, then non-unit quaternions, extreme magnitudes, signed zeros, inf, nan."""
+    kind = rng.integers(6)
+    if kind <= 2:
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        t = rng.normal(scale=10.0 ** rng.integers(-3, 4), size=3)
+    elif kind == 3:  # anything finite, any scale
+        q = rng.normal(size=4) * 10.0 ** rng.integers(-300, 300, size=4)
+        t = rng.normal(size=3) * 10.0 ** rng.integers(-300, 300, size=3)
+    else:  # specials mixed into ordinary numbers
+        specials = np.array([0.0, -0.0, math.inf, -math.inf, math.nan, 1e308, 5e-324, 1.0])
+        q = np.where(rng.random(4) < 0.5, rng.choice(specials, 4), rng.normal(size=4))
+        t = np.where(rng.random(3) < 0.5, rng.choice(specials, 3), rng.normal(size=3))
+    w, x, y, z = (float(c) for c in q)
+    return complex(w, x), complex(y, z), tuple(float(c) for c in t)
+
+
+@needs_native
+def test_native_equals_python_bit_for_bit_on_random_input() -> None:
+    """20 000 seeded pairs over the whole input space, legal and not."""
+    rng = np.random.default_rng(20261215)
+    for _ in range(20_000):
+        T1 = raw_pose(*random_parts(rng))
+        T2 = raw_pose(*random_parts(rng))
+        expected = _compose_single(T1, T2)
+        got = native.compose(T1, T2)
+        assert type(got) is SE3
+        assert bits(got) == bits(expected), (T1, T2)
+
+
+finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@needs_native
+@given(st.lists(finite, min_size=14, max_size=14))
+def test_native_equals_python_property(xs: list[float]) -> None:
+    T1 = raw_pose(complex(xs[0], xs[1]), complex(xs[2], xs[3]), (xs[4], xs[5], xs[6]))
+    T2 = raw_pose(complex(xs[7], xs[8]), complex(xs[9], xs[10]), (xs[11], xs[12], xs[13]))
+    assert bits(native.compose(T1, T2)) == bits(_compose_single(T1, T2))
+
+
+@needs_native
+def test_result_is_a_whole_pose() -> None:
+    """The C-built object is an ordinary SE3: its matrix is the product's, it hashes, it
+    equals the Python result, and the GC tracks it (its slots hold objects)."""
+    T1 = SE3.exp([0.1, -0.2, 0.3, 0.4, -0.5, 0.6])
+    T2 = SE3.exp([-0.7, 0.2, 0.05, 1.0, 0.3, -2.0])
+    T = T1 @ T2
+    assert type(T) is SE3
+    assert type(T._a) is complex and type(T._b) is complex
+    assert type(T._t) is tuple and all(type(c) is float for c in T._t)
+    np.testing.assert_allclose(T.as_matrix(), T1.as_matrix() @ T2.as_matrix(), atol=1e-15)
+    python = _compose_single(T1, T2)
+    assert python == T and hash(python) == hash(T)
+    assert gc.is_tracked(T)
+    with pytest.raises(AttributeError):
+        T.x = 1.0  # type: ignore[misc]
+
+
+@needs_native
+def test_batches_and_other_types_go_back_to_python() -> None:
+    """None for anything but two single poses of the bound class; @ then takes its batched
+    path (numpy's, rounded in its own order), which agrees with the single compose."""
+    single = SE3.exp([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    batch = SE3.stack([single, single.inverse()])
+    assert native.compose(single, batch) is None
+    assert native.compose(batch, single) is None
+    assert native.compose(single, SO3.rot_x(0.1)) is None
+    assert native.compose(single, 3.0) is None
+    assert native.compose(None, single) is None
+    out = single @ batch
+    assert out.shape == (2,)
+    assert out[0].allclose(single @ single, atol=1e-15)
+    assert out[1].allclose(single @ single.inverse(), atol=1e-15)
+
+    class Sub(SE3):
+        __slots__ = ()
+
+    sub = object.__new__(Sub)
+    sub._a, sub._b, sub._t = single._a, single._b, single._t
+    assert native.compose(sub, single) is None  # exactly the bound class, no subclass
+
+
+@needs_native
+def test_half_built_pose_is_not_read() -> None:
+    """An object whose slots are unset (object.__new__(SE3)) is not dereferenced: compose
+    hands it back (None) and @ raises Python's AttributeError."""
+    empty = object.__new__(SE3)
+    single = SE3.identity()
+    assert native.compose(empty, single) is None
+    assert native.compose(single, empty) is None
+    with pytest.raises(AttributeError):
+        _ = single @ empty
+
+
+@needs_native
+def test_reference_counts_and_memory_stay_steady() -> None:
+    """The inputs' parts keep their reference counts, and 100 000 composes whose results
+    are dropped leave no memory behind."""
+    T1 = SE3.exp([0.1, -0.2, 0.3, 0.4, -0.5, 0.6])
+    T2 = SE3.exp([-0.7, 0.2, 0.05, 1.0, 0.3, -2.0])
+    parts = (T1._a, T1._b, T1._t, T2._a, T2._b, T2._t)
+    before = [sys.getrefcount(p) for p in parts]
+    for _ in range(1000):
+        native.compose(T1, T2)
+    assert [sys.getrefcount(p) for p in parts] == before
+    gc.collect()
+    tracemalloc.start()
+    try:
+        for _ in range(1000):
+            native.compose(T1, T2)
+        start, _peak = tracemalloc.get_traced_memory()
+        for _ in range(100_000):
+            native.compose(T1, T2)
+        end, _peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert end - start < 10_000, f"{end - start} bytes kept by 100 000 composes"
+
+
+@needs_native
+def test_misuse_is_a_clear_error() -> None:
+    with pytest.raises(TypeError, match="2 arguments"):
+        native.compose(SE3.identity())
+    with pytest.raises(TypeError, match="expected a class"):
+        native.bind(3)
+
+    class NoSlots:
+        _a = 1
+
+    class OtherSlots:
+        __slots__ = ("_a", "_b")
+
+    try:
+        with pytest.raises(TypeError, match="not a __slots__ slot"):
+            native.bind(NoSlots)
+        with pytest.raises(AttributeError, match="_t"):
+            native.bind(OtherSlots)
+        # a failed bind keeps the class bound before it
+        T = SE3.exp([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+        assert bits(native.compose(T, T)) == bits(_compose_single(T, T))
+    finally:
+        native.bind(SE3)
+
+
+@needs_native
+def test_pure_python_switch() -> None:
+    """SE2SIM_PURE_PYTHON=1 runs the Python formulas, with the same bits."""
+    code = (
+        "import struct, se2sim.lie.se3 as m\n"
+        "T = m.SE3.exp([0.1, -0.2, 0.3, 0.4, -0.5, 0.6])\n"
+        "U = T @ m.SE3.exp([-0.7, 0.2, 0.05, 1.0, 0.3, -2.0]) @ T\n"
+        "print(m.NATIVE, struct.pack('7d', U._a.real, U._a.imag, U._b.real, U._b.imag,"
+        " *U._t).hex())\n"
+    )
+    runs = {}
+    for value in ("1", "0"):
+        env = {**os.environ, "SE2SIM_PURE_PYTHON": value}
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                             text=True, check=True).stdout.split()
+        runs[value] = out
+    assert runs["1"][0] == "False"
+    assert runs["0"][0] == "True"
+    assert runs["1"][1] == runs["0"][1]
