@@ -164,7 +164,8 @@ def jaxlie_ops(batch: bool) -> Ops:
     return out
 
 
-BUILDERS = {"se2sim": se2sim_ops, "se2sim-py": se2sim_ops, "spatialmath": spatialmath_ops, "scipy": scipy_ops,
+BUILDERS = {"se2sim": se2sim_ops, "se2sim-py": se2sim_ops, "spatialmath": spatialmath_ops,
+            "scipy": scipy_ops,
             "jaxlie": jaxlie_ops}
 
 
