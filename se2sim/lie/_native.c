@@ -6,8 +6,8 @@
  * tried (se3.py's module docstring); here it is one C call.
  *
  * compose(T1, T2) gives the bits of se3._compose_single, the Python formulas, operation for
- * operation: the same products and sums in the same order, each rounded once (the build
- * turns off floating-point contraction, so no product is fused into an FMA). It returns None
+ * operation: the same products and sums in the same order, each rounded once (no product is
+ * fused into an FMA; see below). A nan result may differ in its sign or payload. It returns None
  * when either argument is not a single pose of the bound class, and the caller goes on with
  * its batched path.
  *
@@ -17,6 +17,19 @@
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <structmember.h>
+
+/* The bits must be the Python formulas': no fast-math (the build then fails and the install
+ * falls back to Python), and no fused multiply-add, which GCC's SLP vectoriser emits under
+ * -march flags with FMA (x86-64-v3, native) even with -ffp-contract=off. se3.py also checks
+ * a set of composes against the Python formulas at import and uses Python on a mismatch. */
+#if defined(__FAST_MATH__)
+#error "se2sim/lie/_native.c is not built with -ffast-math: it changes the bits of SE3 @ SE3"
+#endif
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off", "no-tree-vectorize", "no-tree-slp-vectorize")
+#endif
 
 static PyTypeObject *bound_type = NULL;
 static Py_ssize_t offset_a, offset_b, offset_t;
@@ -28,8 +41,11 @@ slot_offset(PyObject *type, const char *name, Py_ssize_t *offset)
     if (descr == NULL) {
         return -1;
     }
+    /* A slot of this class or of a base: a descriptor borrowed from another class would
+     * give offsets into someone else's layout. */
     if (Py_TYPE(descr) != &PyMemberDescr_Type
-        || ((PyMemberDescrObject *)descr)->d_member->type != T_OBJECT_EX) {
+        || ((PyMemberDescrObject *)descr)->d_member->type != T_OBJECT_EX
+        || !PyType_IsSubtype((PyTypeObject *)type, PyDescr_TYPE(descr))) {
         PyErr_Format(PyExc_TypeError, "bind: %R.%s is not a __slots__ slot", type, name);
         Py_DECREF(descr);
         return -1;
@@ -61,11 +77,16 @@ bind(PyObject *module, PyObject *type)
 
 #define SLOT(obj, offset) (*(PyObject **)((char *)(obj) + (offset)))
 
+/* The slot offsets of the bound class, as compose read them at its entry. */
+typedef struct {
+    Py_ssize_t a, b, t;
+} Offsets;
+
 /* The parts of a single pose, or 0 when obj is a batch (or a half-built object). */
 static int
-single_parts(PyObject *obj, Py_complex *a, Py_complex *b, double t[3])
+single_parts(PyObject *obj, Offsets o, Py_complex *a, Py_complex *b, double t[3])
 {
-    PyObject *pa = SLOT(obj, offset_a), *pb = SLOT(obj, offset_b), *pt = SLOT(obj, offset_t);
+    PyObject *pa = SLOT(obj, o.a), *pb = SLOT(obj, o.b), *pt = SLOT(obj, o.t);
     if (pa == NULL || pb == NULL || pt == NULL || !PyComplex_CheckExact(pa)
         || !PyComplex_CheckExact(pb) || !PyTuple_CheckExact(pt) || PyTuple_GET_SIZE(pt) != 3) {
         return 0;
@@ -93,7 +114,7 @@ cmul(Py_complex x, Py_complex y)
 }
 
 static Py_complex
-conj(Py_complex x)
+conjugate(Py_complex x)
 {
     x.imag = -x.imag;
     return x;
@@ -107,12 +128,17 @@ compose(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
         return NULL;
     }
     PyObject *left = args[0], *right = args[1];
+    /* The class and its offsets are read once, here: making the result can run the cyclic
+     * GC (CPython 3.11), and a __del__ there could bind another class. */
+    PyTypeObject *type = bound_type;
+    const Offsets o = {offset_a, offset_b, offset_t};
     Py_complex a1, b1, a2, b2;
     double t1[3], p[3];
-    if (bound_type == NULL || Py_TYPE(left) != bound_type || Py_TYPE(right) != bound_type
-        || !single_parts(left, &a1, &b1, t1) || !single_parts(right, &a2, &b2, p)) {
+    if (type == NULL || Py_TYPE(left) != type || Py_TYPE(right) != type
+        || !single_parts(left, o, &a1, &b1, t1) || !single_parts(right, o, &a2, &b2, p)) {
         Py_RETURN_NONE;
     }
+    Py_INCREF(type);
     /* Rotate p by q1, as se3._compose_single: c = 2 u x p, p + w c + u x c. */
     const double w = a1.real, ux = a1.imag, uy = b1.real, uz = b1.imag;
     double cx = uy * p[2] - uz * p[1];
@@ -125,10 +151,10 @@ compose(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     const double y = t1[1] + (p[1] + w * cy + (uz * cx - ux * cz));
     const double z = t1[2] + (p[2] + w * cz + (ux * cy - uy * cx));
     /* q1 q2 for complex pairs: (a1 a2 - b1 conj(b2), a1 b2 + b1 conj(a2)). */
-    Py_complex m = cmul(a1, a2), n = cmul(b1, conj(b2));
+    Py_complex m = cmul(a1, a2), n = cmul(b1, conjugate(b2));
     const Py_complex a = {m.real - n.real, m.imag - n.imag};
     m = cmul(a1, b2);
-    n = cmul(b1, conj(a2));
+    n = cmul(b1, conjugate(a2));
     const Py_complex b = {m.real + n.real, m.imag + n.imag};
 
     PyObject *oa = PyComplex_FromCComplex(a);
@@ -136,17 +162,18 @@ compose(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     PyObject *ot = Py_BuildValue("(ddd)", x, y, z);
     PyObject *out = NULL;
     if (oa != NULL && ob != NULL && ot != NULL) {
-        out = bound_type->tp_alloc(bound_type, 0);
+        out = type->tp_alloc(type, 0);
     }
+    Py_DECREF(type);  /* out holds its own reference to its (heap) class */
     if (out == NULL) {
         Py_XDECREF(oa);
         Py_XDECREF(ob);
         Py_XDECREF(ot);
         return NULL;
     }
-    SLOT(out, offset_a) = oa;
-    SLOT(out, offset_b) = ob;
-    SLOT(out, offset_t) = ot;
+    SLOT(out, o.a) = oa;
+    SLOT(out, o.b) = ob;
+    SLOT(out, o.t) = ot;
     return out;
 }
 

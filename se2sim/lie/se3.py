@@ -15,7 +15,8 @@ Python formulas are at CPython 3.11's floor: 33 float steps, four complex produc
 steps was found (complex arithmetic for the rotation, 17 steps, is slower, as CPython 3.11
 specialises float arithmetic and not complex; a rotation matrix, 9 floats, is no faster).
 Without a C compiler the install goes on and the Python formulas run (``NATIVE`` is
-``False``; ``SE2SIM_PURE_PYTHON=1`` chooses them too).
+``False``; ``SE2SIM_PURE_PYTHON=1`` chooses them too); so they do, with a warning, where the
+build's floating point differs from Python's (checked at import on 32 pairs).
 
 Tangent vectors are ``ξ = (v, ω) = (vx, vy, vz, ωx, ωy, ωz)`` [m, m, m, rad, rad, rad];
 ``Exp(ξ) = (Exp(ω), V(ω) v)`` with the left Jacobian ``V`` written without cancellation
@@ -27,6 +28,7 @@ from __future__ import annotations
 import math
 import os
 import struct
+import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -501,16 +503,43 @@ def _index_batch(index: Any) -> Any:
     return parts
 
 
+def _agrees(compose: Any) -> bool:
+    """Whether ``compose`` gives ``_compose_single``'s bits on 32 fixed pairs of poses (any
+    fused multiply-add in the build changes most of them)."""
+    def pose(i: int) -> SE3:
+        c = [math.sin(1.3 * i + j) * 10.0 ** (j - 3) for j in range(7)]
+        T = _new(SE3)
+        T._a, T._b, T._t = complex(c[0], c[1]), complex(c[2], c[3]), (c[4], c[5], c[6])
+        return T
+
+    def parts(T: SE3) -> tuple[float, ...]:
+        return (T._a.real, T._a.imag, T._b.real, T._b.imag, *T._t)
+
+    for i in range(32):
+        A, B = pose(i), pose(i + 32)
+        got, want = compose(A, B), _compose_single(A, B)
+        if got is None or want is None or parts(got) != parts(want):
+            return False
+    return True
+
+
 def _native_compose() -> Any:
-    """The single-pose compose: ``_native.compose`` where the C extension is built (and
-    ``SE2SIM_PURE_PYTHON`` is unset), else ``_compose_single``; the two agree bit for bit."""
-    if os.environ.get("SE2SIM_PURE_PYTHON", "") not in ("", "0"):
+    """The single-pose compose: ``_native.compose`` where the C extension is built, gives
+    the Python formulas' bits here and ``SE2SIM_PURE_PYTHON`` is unset (or 0, false, no,
+    off), else ``_compose_single``."""
+    if os.environ.get("SE2SIM_PURE_PYTHON", "").strip().lower() not in ("", "0", "false",
+                                                                          "no", "off"):
         return _compose_single
     try:
         from se2sim.lie import _native
     except ImportError:
         return _compose_single
     _native.bind(SE3)
+    if not _agrees(_native.compose):
+        warnings.warn("se2sim.lie._native was built with other floating-point rules than "
+                      "Python's (fused multiply-add?): SE3 @ SE3 uses its Python formulas",
+                      RuntimeWarning, stacklevel=2)
+        return _compose_single
     return _native.compose
 
 

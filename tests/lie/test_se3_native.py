@@ -227,3 +227,97 @@ def test_pure_python_switch() -> None:
     assert runs["1"][0] == "False"
     assert runs["0"][0] == "True"
     assert runs["1"][1] == runs["0"][1]
+
+
+@needs_native
+def test_bind_refuses_a_slot_of_another_class() -> None:
+    """A member descriptor borrowed from an unrelated class would give offsets into that
+    class's layout (red team: a read and write past the object's end)."""
+
+    class Big:
+        __slots__ = (*(f"p{i}" for i in range(200)), "_a", "_b", "_t")
+
+    class Small:
+        __slots__ = ()
+        _a = Big._a
+        _b = Big._b
+        _t = Big._t
+
+    try:
+        with pytest.raises(TypeError, match="not a __slots__ slot"):
+            native.bind(Small)
+        T = SE3.exp([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+        assert bits(native.compose(T, T)) == bits(_compose_single(T, T))
+    finally:
+        native.bind(SE3)
+
+
+@needs_native
+@pytest.mark.parametrize("extra_allocation", [False, True])
+def test_a_bind_inside_compose_does_not_mix_layouts(extra_allocation: bool) -> None:
+    """A finalizer run by the cyclic GC while compose makes its result (CPython 3.11) binds
+    another class: the result is still a whole SE3 with the right bits (red team: it was
+    written at the other class's offsets, or came back as the other class)."""
+
+    class Wide:
+        __slots__ = (*(f"_{i:03d}" for i in range(300)), "_a", "_b", "_t")
+
+    class Rebinder:
+        def __del__(self) -> None:
+            native.bind(Wide)
+
+    T1 = SE3.exp([0.1, -0.2, 0.3, 0.4, -0.5, 0.6])
+    T2 = SE3.exp([-0.7, 0.2, 0.05, 1.0, 0.3, -2.0])
+    thresholds = gc.get_threshold()
+    try:
+        gc.collect()
+        gc.set_threshold(1)
+        cycle = Rebinder()
+        cycle.me = cycle  # type: ignore[attr-defined]
+        del cycle
+        if extra_allocation:
+            _ = [0]
+        out = native.compose(T1, T2)
+    finally:
+        gc.set_threshold(*thresholds)
+        native.bind(SE3)
+    assert type(out) is SE3
+    assert bits(out) == bits(_compose_single(T1, T2))
+
+
+def test_a_build_that_disagrees_is_not_used(monkeypatch: pytest.MonkeyPatch) -> None:
+    """At import, se3 checks the compiled compose on 32 fixed pairs: one flipped low bit (as
+    a fused multiply-add gives) is enough to fall back to the Python formulas, warning."""
+
+    def off_by_one_ulp(T1: SE3, T2: SE3) -> SE3:
+        out = _compose_single(T1, T2)
+        assert out is not None
+        x, y, z = out._t
+        out._t = (math.nextafter(x, math.inf), y, z)
+        return out
+
+    assert se3_module._agrees(_compose_single)
+    assert not se3_module._agrees(off_by_one_ulp)
+    if native is not None:
+        assert se3_module._agrees(native.compose)
+        monkeypatch.setattr(se3_module, "_agrees", lambda compose: False)
+        monkeypatch.delenv("SE2SIM_PURE_PYTHON", raising=False)
+        try:
+            with pytest.warns(RuntimeWarning, match="Python formulas"):
+                assert se3_module._native_compose() is _compose_single
+        finally:
+            native.bind(SE3)
+
+
+@pytest.mark.parametrize(("value", "pure"), [("", False), ("0", False), ("false", False),
+                                             ("Off", False), ("no", False), ("1", True),
+                                             ("yes", True), ("true", True)])
+def test_pure_python_switch_values(monkeypatch: pytest.MonkeyPatch, value: str,
+                                   pure: bool) -> None:
+    monkeypatch.setenv("SE2SIM_PURE_PYTHON", value)
+    chosen = se3_module._native_compose()
+    if native is not None:
+        native.bind(SE3)
+        assert (chosen is _compose_single) == pure
+    else:
+        assert chosen is _compose_single
