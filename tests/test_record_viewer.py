@@ -91,8 +91,8 @@ def test_theta_is_plotted_unwrapped_per_episode(two_episodes):
     path, truth = two_episodes
     rows = entity_rows(path)
     for e in range(2):
-        theta = np.array([v[0] for v in column(rows[f"/plots/pose/theta/{e}"],
-                                               "Scalars:scalars")])
+        theta = np.array([v[2] for v in column(rows[f"/plots/pose/{e}"],
+                                               "Scalars:scalars")])  # (x, y, θ)
         assert theta.max() > math.pi
         np.testing.assert_allclose(theta, 0.35 * np.arange(13), atol=1e-9)
         np.testing.assert_allclose(np.angle(np.exp(1j * theta)), truth[e].theta, atol=1e-9)
@@ -101,11 +101,11 @@ def test_theta_is_plotted_unwrapped_per_episode(two_episodes):
 def test_one_colour_per_quantity_in_every_panel(two_episodes):
     path, _ = two_episodes
     rows = entity_rows(path)
+    for e in range(2):
+        for panel in ("pose", "command"):  # one entity, its series x, y, θ in order
+            (style,) = column(rows[f"/plots/{panel}/{e}"], "SeriesLines:colors")
+            assert style == [rr_color(series_color(q, e)) for q in ("x", "y", "theta")]
     for q in ("x", "y", "theta"):
-        for e in range(2):
-            for panel in ("pose", "command"):
-                (style,) = column(rows[f"/plots/{panel}/{q}/{e}"], "SeriesLines:colors")
-                assert style == [rr_color(series_color(q, e))]
         assert series_color(q, 0) == list(QUANTITY_COLORS[q])
     assert len({tuple(QUANTITY_COLORS[q]) for q in ("x", "y", "theta")}) == 3
 

@@ -69,6 +69,16 @@ def shape_of(z: Scalar) -> tuple[int, ...]:
     return z.shape if isinstance(z, np.ndarray) else ()
 
 
+def stack_parts(parts: list[Any], axis: int, dtype: Any = np.complex128) -> np.ndarray:
+    """``np.stack(parts, axis)`` for parts of one shape (Python scalars, tuples or arrays):
+    along the first axis as one ``np.array`` of the list, which reads Python scalars and
+    small arrays ~3–25× faster than ``np.stack`` (a recording stacks 1000 poses a flush)."""
+    ndim = np.ndim(parts[0]) + 1
+    if axis % ndim == 0:
+        return np.array(parts, dtype=dtype)
+    return np.stack([np.asarray(p, dtype=dtype) for p in parts], axis=axis)
+
+
 def unit_from_angle(theta: Any) -> Scalar:
     """``cos θ + i sin θ`` for a float or an array of angles [rad]."""
     if isinstance(theta, np.ndarray):

@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike
 from se2sim.lie import _quat as q
 from se2sim.lie import _se3_kernels as k
 from se2sim.lie import checks as v
-from se2sim.lie._common import FloatOrArray, freeze, not_equal, shape_of
+from se2sim.lie._common import FloatOrArray, freeze, not_equal, shape_of, stack_parts
 from se2sim.lie.checks import FROM_MATRIX_ATOL_MAX
 from se2sim.lie.frame import Frame
 from se2sim.lie.so3 import (
@@ -201,10 +201,10 @@ class SE3:
         """Stack poses of one shape into a batch along a new ``axis``; ``poses``: a non-empty
         sequence of ``SE3``."""
         items = v.stack_items("poses", poses, axis, SE3)
-        a = np.stack([np.asarray(T._a) for T in items], axis=axis)
-        b = np.stack([np.asarray(T._b) for T in items], axis=axis)
+        a = stack_parts([T._a for T in items], axis)
+        b = stack_parts([T._b for T in items], axis)
         # A new axis counted from the end of the batch shape, not of (..., 3).
-        t = np.stack([np.asarray(T._t) for T in items], axis=axis if axis >= 0 else axis - 1)
+        t = stack_parts([T._t for T in items], axis if axis >= 0 else axis - 1, np.float64)
         return cls._make(a, b, t)
 
     @staticmethod

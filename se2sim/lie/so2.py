@@ -83,7 +83,7 @@ class SO2:
         """Stack rotations of one shape into a batch along a new ``axis``; ``rotations``: a
         non-empty sequence of ``SO2``."""
         items = v.stack_items("rotations", rotations, axis, SO2)
-        return cls._make(np.stack([np.asarray(r._z) for r in items], axis=axis))
+        return cls._make(c.stack_parts([r._z for r in items], axis))
 
     # -- accessors ------------------------------------------------------------------------
     @property

@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 from se2sim.lie import _quat as q
 from se2sim.lie import _rot3
 from se2sim.lie import checks as v
-from se2sim.lie._common import FloatOrArray, freeze, not_equal, shape_of
+from se2sim.lie._common import FloatOrArray, freeze, not_equal, shape_of, stack_parts
 from se2sim.lie.checks import FROM_MATRIX_ATOL_MAX, UNIT_TOLERANCE
 
 __all__ = ["SO3", "check_unit_quaternion", "quat_parts", "require_so3"]
@@ -182,8 +182,8 @@ class SO3:
         """Stack rotations of one shape into a batch along a new ``axis``; ``rotations``: a
         non-empty sequence of ``SO3``."""
         items = v.stack_items("rotations", rotations, axis, SO3)
-        return cls._make(np.stack([np.asarray(R._a) for R in items], axis=axis),
-                         np.stack([np.asarray(R._b) for R in items], axis=axis))
+        return cls._make(stack_parts([R._a for R in items], axis),
+                         stack_parts([R._b for R in items], axis))
 
     @staticmethod
     def interpolate(R0: SO3, R1: SO3, t: ArrayLike) -> SO3:

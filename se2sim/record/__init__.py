@@ -31,8 +31,8 @@ episode, from 0)::
                                                  layout shows all up to the time cursor
     /world/episode/<i>/obstacles/<j>     per row Transform3D of movable obstacle j; /shape
     /world/episode/<i>/goal              Transform3D and axes of the goal (log_goal)
-    /plots/pose/{x,y,theta}/<i>          per row Scalars [m, m, rad], θ unwrapped
-    /plots/command/{x,y,theta}/<i>       per command: the commanded delta
+    /plots/pose/<i>                      per row Scalars (x, y, θ) [m, m, rad], θ unwrapped
+    /plots/command/<i>                   per command: the commanded delta (x, y, θ)
     /plots/contact/<i>                   per command 1 when the robot touched something
     /plots/reward/<i>                    log_reward (envs)
     /plots/scalar/<name>/<i>             log_scalar

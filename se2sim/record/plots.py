@@ -1,6 +1,6 @@
 """The time series a recording shows beside the map, one series per episode.
 
-Each episode gets its own series (``/plots/pose/x/<episode>``, ...) on the timeline
+Each episode gets its own series (``/plots/pose/<episode>``: x, y, θ, ...) on the timeline
 ``episode_step`` (the step within the episode, 0 at its start), so a scenario's episodes lie
 over one another from 0 instead of end to end, and nothing draws a line across a reset.
 (One timeline per episode was the alternative; but the viewer shows one timeline at a time,
@@ -28,6 +28,7 @@ QUANTITY_COLORS: dict[str, tuple[int, int, int]] = {
     "contact": (150, 150, 150), "reward": (240, 180, 20),
 }
 OTHER_COLOR = (170, 90, 200)  # series logged with log_scalar under other names
+_XYT = ("x", "y", "theta")  # the pose and command panels' series, in this order
 _SHADES = (0.0, 0.45, 0.25, 0.6)  # an episode's mix toward white, cycling
 
 
@@ -53,24 +54,25 @@ class PlotWriter:
         self._last_theta: dict[int, float] = {}  # per episode, the last unwrapped θ
 
     def draw(self, block: Block) -> None:
+        """Per episode: ``/plots/pose/<e>`` (x, y, θ unwrapped), ``/plots/command/<e>``
+        (the command's Δ x, y, θ) and ``/plots/contact/<e>``: one entity per panel and
+        episode, its quantities as the instances of its scalars (one send each)."""
         send = self.stream.send_columns
         for e, rows in block.episodes():
             idx = block.index_of(rows)
             label = block.labels[e]
-            theta = self._unwrapped(e, block.theta[rows])
             params = block.params[rows]
-            for q, values in (("x", params[:, 2]), ("y", params[:, 3]), ("theta", theta)):
-                path = self._styled_path(f"plots/pose/{q}/{e}", q, e, label)
-                send(path, idx, rr.Scalars.columns(scalars=values))
+            pose = np.stack([params[:, 2], params[:, 3],
+                             self._unwrapped(e, block.theta[rows])], axis=1)
+            path = self._styled_path(f"plots/pose/{e}", _XYT, e, label)
+            send(path, idx, rr.Scalars.columns(scalars=pose))
             cmd = rows[block.is_cmd[rows]]
             if not len(cmd):
                 continue
             cmd_idx = block.index_of(cmd)
-            xyt = block.delta_xytheta[cmd]
-            for j, q in enumerate(("x", "y", "theta")):
-                path = self._styled_path(f"plots/command/{q}/{e}", q, e, label)
-                send(path, cmd_idx, rr.Scalars.columns(scalars=xyt[:, j]))
-            path = self._styled_path(f"plots/contact/{e}", "contact", e, label)
+            path = self._styled_path(f"plots/command/{e}", _XYT, e, label)
+            send(path, cmd_idx, rr.Scalars.columns(scalars=block.delta_xytheta[cmd]))
+            path = self._styled_path(f"plots/contact/{e}", ("contact",), e, label)
             send(path, cmd_idx, rr.Scalars.columns(scalars=block.contact[cmd].astype(float)))
 
     def scalars(self, name: str, index: list[Any], episode: int, label: str,
@@ -79,18 +81,22 @@ class PlotWriter:
         ``/plots/scalar/<name>/<episode>`` at the rows of ``index``."""
         where = f"plots/reward/{episode}" if name == "reward" else (
             f"plots/scalar/{name}/{episode}")
-        path = self._styled_path(where, name, episode, label)
+        path = self._styled_path(where, (name,), episode, label)
         self.stream.send_columns(path, index, rr.Scalars.columns(
             scalars=np.asarray(values, dtype=np.float64)))
 
-    def _styled_path(self, path: str, quantity: str, episode: int, label: str) -> str:
-        """``path``, its colour and name logged (static) the first time."""
+    def _styled_path(self, path: str, quantities: tuple[str, ...], episode: int,
+                     label: str) -> str:
+        """``path``, the colours and names of its series (one per quantity, in order)
+        logged (static) the first time."""
         if path not in self._styled:
             self._styled.add(path)
+            name = episode_name(episode, label)
             self.stream.log(path, rr.SeriesLines(
-                colors=[series_color(quantity, episode)], widths=[1.5],
-                names=[f"{'θ' if quantity == 'theta' else quantity} · "
-                       f"{episode_name(episode, label)}"]), static=True)
+                colors=[series_color(q, episode) for q in quantities],
+                widths=[1.5] * len(quantities),
+                names=[f"{'θ' if q == 'theta' else q} · {name}" for q in quantities]),
+                static=True)
         return path
 
     def _unwrapped(self, episode: int, theta: np.ndarray) -> np.ndarray:

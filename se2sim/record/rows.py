@@ -159,10 +159,8 @@ class RowWriter:
             raise ValueError(f"a row at sim_time {seconds!r} s does not fit rerun's timeline "
                              f"(0 to {schema.MAX_TIME:.4g} s): the recording ends before it")
         sim_ns = round(seconds * 1e9)
-        values = (self.row + 1, sim_ns, ep_step, pose, episode_time, self._episode, obstacles,
-                  delta, frame, target, contact, label)
-        for key, value in zip(_FIELDS, values, strict=True):  # together: buffers stay aligned
-            self._rows[key].append(value)
+        self._rows.append((self.row + 1, sim_ns, ep_step, pose, episode_time, self._episode,
+                           obstacles, delta, frame, target, contact, label))  # as _FIELDS
         self.row += 1
         self.sim_ns = sim_ns
         self._ep_step = ep_step
@@ -171,12 +169,12 @@ class RowWriter:
     # -- flushing ---------------------------------------------------------------------------
     def due(self) -> bool:
         """Whether the buffer is full or the last flush is ``flush_seconds`` old."""
-        return (len(self._rows["row"]) >= self.flush_every
+        return (len(self._rows) >= self.flush_every
                 or time.monotonic() - self._flushed_at >= self.flush_seconds)
 
     def flush(self) -> Block | None:
         """Send the buffered rows and scalars; the block of rows sent (``None``: none)."""
-        if not self._rows["row"]:
+        if not self._rows:
             return None
         block = self._send_rows()
         self._send_scalars()
@@ -185,12 +183,13 @@ class RowWriter:
         return block
 
     def _clear(self) -> None:
-        self._rows: dict[str, list[Any]] = {k: [] for k in _FIELDS}
+        self._rows: list[tuple[Any, ...]] = []  # one tuple a row, fields as _FIELDS
         self._scalars: dict[tuple[str, int],
                             tuple[list[int], list[int], list[int], list[float]]] = {}
 
     def _send_rows(self) -> Block:
-        r = self._rows
+        r = dict(zip(_FIELDS, (list(column) for column in zip(*self._rows, strict=True)),
+                     strict=True))
         send = self.stream.send_columns
         idx = time_columns(r["row"], r["sim_ns"])
         poses = SE2.stack(r["pose"])

@@ -72,6 +72,7 @@ class SceneDrawer:
         self._fov_local = fov_wedge(self.mount.fov, FOV_LENGTH, n=FOV_RAYS)
         self._last_xy: dict[int, np.ndarray] = {}  # per episode, where its trail stopped
         self._episodes = 0  # episodes drawn so far
+        self._episode_static = self._shared_episode_static()
 
     def blueprint(self, episodes: int = 1) -> rrb.Blueprint:
         """The default layout: the map (y up; each episode's trail up to the time cursor,
@@ -136,28 +137,36 @@ class SceneDrawer:
             log("world/landmarks", rr.Points2D(self.landmarks, radii=0.04, colors=GREY),
                 static=True)
 
+    def _shared_episode_static(self) -> list[tuple[str, Any]]:
+        """``(path under /world/episode/<i>, archetype)`` of what every episode logs alike
+        (made once: building a rerun archetype costs ~50–250 µs): the robot's axes, camera
+        mount, the styles of the per-row field of view and seen landmarks, and the movable
+        obstacles' outlines."""
+        movable = (o for o in self.config.obstacles if o.movable)
+        return [
+            ("robot/axes", _axes(AXIS_LENGTH, radius=0.01)),
+            ("robot/camera", _transform(self.mount.T_robot_camera)),
+            ("robot/camera/axes", _axes(0.7 * AXIS_LENGTH, radius=0.007)),
+            # the styles of what is sent per row, once (every row's data takes them)
+            ("fov", rr.LineStrips2D.from_fields(colors=[BLUE], radii=[0.005])),
+            ("seen", rr.Points2D.from_fields(colors=[GREEN], radii=[0.05])),
+            *((f"obstacles/{i}/shape", rr.LineStrips2D([obstacle_outline(o, SE2.identity())],
+                                                       colors=BLUE, radii=0.008))
+              for i, o in enumerate(movable)),
+        ]
+
     def _log_episode_static(self, e: int, label: str) -> None:
         """An episode's parts that do not move in its frames: the robot's outline (with
-        the episode's label), axes, camera mount, movable obstacles' outlines; and a new
-        layout whose trails include it."""
-        log, color, cfg = self.stream.log, episode_color(e), self.config
+        the episode's label, in its colour), and those of ``_shared_episode_static``; and
+        a new layout whose trails include it."""
+        log, rc = self.stream.log, self.config.robot
         base = f"world/episode/{e}"
-        rc = cfg.robot
         log(f"{base}/robot/footprint",
             rr.LineStrips2D([box_outline(SE2.identity(), (rc.length, rc.width))],
-                            colors=color, radii=0.01, labels=[episode_name(e, label)],
-                            show_labels=True), static=True)
-        log(f"{base}/robot/axes", _axes(AXIS_LENGTH, radius=0.01), static=True)
-        log(f"{base}/robot/camera", _transform(self.mount.T_robot_camera), static=True)
-        log(f"{base}/robot/camera/axes", _axes(0.7 * AXIS_LENGTH, radius=0.007), static=True)
-        # the styles of what is sent per row, once (every row's data takes them)
-        log(f"{base}/fov", rr.LineStrips2D.from_fields(colors=[BLUE], radii=[0.005]),
-            static=True)
-        log(f"{base}/seen", rr.Points2D.from_fields(colors=[GREEN], radii=[0.05]), static=True)
-        for i, o in enumerate(o for o in cfg.obstacles if o.movable):
-            log(f"{base}/obstacles/{i}/shape",
-                rr.LineStrips2D([obstacle_outline(o, SE2.identity())], colors=BLUE,
-                                radii=0.008), static=True)
+                            colors=episode_color(e), radii=0.01,
+                            labels=[episode_name(e, label)], show_labels=True), static=True)
+        for path, archetype in self._episode_static:
+            log(f"{base}/{path}", archetype, static=True)
         if 0 < e < LAYOUT_EPISODES:
             self.stream.send_blueprint(self.blueprint(e + 1))
 
