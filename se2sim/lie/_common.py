@@ -34,6 +34,7 @@ __all__ = [
     "log_batch",
     "not_equal",
     "shape_of",
+    "stack_parts",
     "unit_from_angle",
     "unit_from_matrix",
 ]
