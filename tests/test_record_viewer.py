@@ -151,3 +151,17 @@ def test_log_reward_refuses_what_is_not_a_number(tmp_path):
         for bad in ("1.0", True, None, [1.0]):
             with pytest.raises(TypeError, match="value must be a real number"):
                 rec.log_reward(bad)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_strips_are_what_rerun_makes_of_them(seed):
+    """The field of view and trail go to rerun as a prebuilt arrow array (``_strips``):
+    equal to rerun's own conversion of the same polylines, for any count, length and
+    magnitude (float32 rounding included)."""
+    from se2sim.record.scene import _strips
+
+    rng = np.random.default_rng(seed)
+    shape = (int(rng.integers(0, 300)), int(rng.integers(1, 20)), 2)
+    points = rng.normal(size=shape) * 10.0 ** rng.integers(-30, 30, size=shape)  # (float32)
+    expected = rr.components.LineStrip2DBatch(points).as_arrow_array()
+    assert _strips(points).equals(expected)

@@ -163,15 +163,16 @@ class Recorder:
 
     def on_step(self, result: StepResult) -> None:
         """One control step: buffer it; flush when the row writer says it is time."""
-        if self._closed_warning():
+        if self._closed and self._closed_warning():
             return
         if result.step != self._next_step:  # two worlds (say, sub-envs) on one Recorder
             raise ValueError(f"a Recorder records one world: its step {self._next_step} was "
                              f"due, step {result.step} came (give each world, each "
                              "sub-env, its own Recorder)")
         self._next_step += 1
-        self.rows.step(result)
-        if self.rows.due():
+        rows = self.rows
+        rows.step(result)
+        if rows.due():
             self.flush()
 
     # -- extras -----------------------------------------------------------------------------
@@ -217,13 +218,15 @@ class Recorder:
         self.scene = scene
 
     def flush(self) -> None:
-        """Send the buffered steps to the file now."""
+        """Send the buffered steps to the file now (returns when they are in it)."""
         if self.scene is None:
             return
         block = self.rows.flush()
         if block is None:
             return
         self.scene.draw(block)
+        # (waits, so that a kill just after a flush leaves its rows in the file: without
+        # waiting, rerun's writer thread was still behind; test_sigkilled_process_...)
         self.stream.flush()
 
     def _require_open(self) -> SceneDrawer:

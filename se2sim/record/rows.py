@@ -128,7 +128,8 @@ class RowWriter:
 
     def step(self, result: StepResult) -> None:
         """One control step: its pose, time, obstacles and the command that led there."""
-        self.begin()
+        if self._pending is not None:
+            self.begin()
         cmd = result.command
         self._add_row(result.pose, result.time, result.step, result.obstacle_poses,
                       cmd.delta, cmd.frame.value, cmd.target.value, result.contact)

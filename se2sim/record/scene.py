@@ -17,6 +17,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -191,7 +192,7 @@ class SceneDrawer:
         self._last_xy[e] = xy[-1]
         n = len(xy)  # (colours and radii as arrays: rerun converts lists value by value)
         send(f"{base}/trajectory", idx, rr.LineStrips2D.columns(
-            strips=np.stack([previous, xy], axis=1),
+            strips=_strips(np.stack([previous, xy], axis=1)),
             colors=np.tile(np.asarray(episode_color(e), dtype=np.uint8), (n, 1)),
             radii=np.full(n, 0.01, dtype=np.float32)))
         poses = block.poses[rows]
@@ -200,7 +201,7 @@ class SceneDrawer:
                                     n=FOV_RAYS)
                   if self._fov_box is not None else
                   _wedges_unclipped(cameras, self._fov_local))
-        send(f"{base}/fov", idx, rr.LineStrips2D.columns(strips=wedges))  # style: static
+        send(f"{base}/fov", idx, rr.LineStrips2D.columns(strips=_strips(wedges)))  # (style: static)
         if len(self.landmarks):
             visible = self.mount.visible(poses, self.landmarks)  # (n, M)
             seen = np.broadcast_to(self.landmarks, (*visible.shape, 2))[visible]
@@ -225,6 +226,20 @@ def _wedges_unclipped(T_world_camera: SE2, wedge: np.ndarray) -> np.ndarray:
     c, s, x, y = np.moveaxis(T_world_camera.params[:, None, :], -1, 0)  # (n, 1) each
     px, py = wedge[:, 0], wedge[:, 1]
     return np.stack([c * px - s * py + x, s * px + c * py + y], axis=-1)
+
+
+# rerun's arrow type of a batch of 2D line strips (list of fixed-size lists of 2 float32)
+_STRIPS_TYPE = rr.components.LineStrip2DBatch([[[0.0, 0.0], [1.0, 0.0]]]).as_arrow_array().type
+
+
+def _strips(points: np.ndarray) -> pa.Array:
+    """Polylines ``(n, m, 2)`` [m] as rerun's line-strip array: what ``LineStrips2D`` makes
+    of them (float32 points), without its Python loop over the strips."""
+    n, m, _ = points.shape
+    flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
+    values = pa.FixedSizeListArray.from_arrays(flat, type=_STRIPS_TYPE.value_type)
+    offsets = pa.array(np.arange(0, n * m + 1, m, dtype=np.int32))
+    return pa.ListArray.from_arrays(offsets, values, type=_STRIPS_TYPE)
 
 
 def _transform(T: SE2) -> rr.Transform3D:

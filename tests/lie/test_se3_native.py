@@ -196,14 +196,24 @@ def test_misuse_is_a_clear_error() -> None:
     class OtherSlots:
         __slots__ = ("_a", "_b")
 
+    class Big:
+        __slots__ = (*(f"p{i}" for i in range(200)), "_a", "_b", "_t")
+
+    class Borrowed:  # slots of an unrelated class: offsets into Big's layout (red team:
+        __slots__ = ()  # a read and write past the object's end, a segfault)
+        _a = Big._a
+        _b = Big._b
+        _t = Big._t
+
     try:
-        with pytest.raises(TypeError, match="not a __slots__ slot"):
-            native.bind(NoSlots)
-        with pytest.raises(AttributeError, match="_t"):
-            native.bind(OtherSlots)
-        # a failed bind keeps the class bound before it
-        T = SE3.exp([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
-        assert bits(native.compose(T, T)) == bits(_compose_single(T, T))
+        for cls, error, match in ((NoSlots, TypeError, "not a __slots__ slot"),
+                                  (OtherSlots, AttributeError, "_t"),
+                                  (Borrowed, TypeError, "not a __slots__ slot")):
+            with pytest.raises(error, match=match):
+                native.bind(cls)
+            # a failed bind keeps the class bound before it
+            T = SE3.exp([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+            assert bits(native.compose(T, T)) == bits(_compose_single(T, T))
     finally:
         native.bind(SE3)
 
@@ -227,29 +237,6 @@ def test_pure_python_switch() -> None:
     assert runs["1"][0] == "False"
     assert runs["0"][0] == "True"
     assert runs["1"][1] == runs["0"][1]
-
-
-@needs_native
-def test_bind_refuses_a_slot_of_another_class() -> None:
-    """A member descriptor borrowed from an unrelated class would give offsets into that
-    class's layout (red team: a read and write past the object's end)."""
-
-    class Big:
-        __slots__ = (*(f"p{i}" for i in range(200)), "_a", "_b", "_t")
-
-    class Small:
-        __slots__ = ()
-        _a = Big._a
-        _b = Big._b
-        _t = Big._t
-
-    try:
-        with pytest.raises(TypeError, match="not a __slots__ slot"):
-            native.bind(Small)
-        T = SE3.exp([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
-        assert bits(native.compose(T, T)) == bits(_compose_single(T, T))
-    finally:
-        native.bind(SE3)
 
 
 @needs_native
