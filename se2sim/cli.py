@@ -634,10 +634,10 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--record", action="store_true",
                     help="also record each episode run now to DIR/recordings/c<cell:07d>/"
                          "e<episode:06d>.rrd (the row's cell and episode; se2sim replay "
-                         "--check re-runs one); the rows stay the same. Costs 40-80 ms of CPU "
-                         "and 200-250 kB per episode, 15-30× an episode's own time: the 1400 "
-                         "episodes of scenarios/sweeps/arena_size.toml take 60 s instead "
-                         "of 3.4 s on 2 workers, and 350 MB")
+                         "--check re-runs one); the rows stay the same. Costs ~35 ms and ~215 kB "
+                         "per episode, ~13× an episode's own time: the 1400 episodes of "
+                         "scenarios/sweeps/arena_size.toml take 49 s instead of 3.7 s on 2 "
+                         "workers, and 302 MB")
     sw.set_defaults(func=cmd_sweep)
     return parser
 
