@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from se2sim.replay import Recording, check, export, load, summary
     from se2sim.world import CameraConfig, Obstacle, RobotConfig, StepResult, World, WorldConfig
 
-__version__ = "0.3.3"
+__version__ = "0.3.4"
 
 _LAZY = {  # name → the module that defines it
     "CameraMount": "se2sim.camera",
