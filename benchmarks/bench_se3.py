@@ -204,6 +204,7 @@ def check(libs: list[str]) -> None:
                 continue
             for g, table in BUILDERS[lib](batch).items():
                 worst = 0.0
+                within: list[str] = []
                 for op, (fn, canon) in table.items():
                     want = ref[g][op][1](ref[g][op][0]())
                     got = canon(fn()).reshape(want.shape)
@@ -212,10 +213,14 @@ def check(libs: list[str]) -> None:
                         notes.append(explain(lib, g, op, batch, got, want, agreed))
                         continue
                     worst = max(worst, err)
+                    within.append(op)
                     if lib == "scipy":
                         agreed.add((g, op, batch))
-                print(f"  {'batch ' if batch else 'single'} {g} {lib:12s} agrees within "
-                      f"{TOL:.0e} (max |diff| = {worst:.1e}) except as noted")
+                head = f"  {'batch ' if batch else 'single'} {g} {lib:12s}"
+                print(f"{head} within {TOL:.0e} on {', '.join(within)} (max |diff| "
+                      f"{worst:.1e})" + ("" if len(within) == len(table) else
+                                          "; the others: see the notes") if within else
+                      f"{head} beyond {TOL:.0e} somewhere on every op: see the notes")
     for note in notes:
         print(f"  note: {note}")
 
@@ -231,10 +236,12 @@ def explain(lib: str, g: str, op: str, batch: bool, got: np.ndarray, want: np.nd
         sys.exit(f"{lib} {g} {op} disagrees with se2sim by {err.max():.1e} > {TOL:.0e}, and "
                  "no independent peer settles which is right")
     i = int(np.argmax(err))
+    why = (" (jaxlie switches to a truncated Taylor series at small angles)"
+           if lib == "jaxlie" else "")
     return (f"{lib} {g} {op} ({'batch' if batch else 'single'}) differs on "
             f"{int((err > TOL).sum())} of {len(err)} elements, by up to {err[i]:.1e} (element "
-            f"{i}); scipy agrees with se2sim there: {lib} loses precision (jaxlie switches to "
-            "a truncated Taylor series at small angles); the work timed is the same")
+            f"{i}); scipy agrees with se2sim there: {lib} loses precision{why}; the work timed "
+            "is the same")
 
 
 # -- the driver -------------------------------------------------------------------------------
