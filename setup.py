@@ -1,7 +1,7 @@
 """Build script for the one compiled part: ``se2sim.lie._native`` (the single-pose SE3
 compose; see its source). Everything else is in pyproject.toml. The extension is optional:
 without a C compiler the install goes on and ``SE3 @ SE3`` runs its Python formulas (the
-same bits, about 3× slower; ``se2sim.lie.se3.NATIVE`` says which is in use)."""
+same bits, about 4× slower; ``se2sim.lie.se3.NATIVE`` says which is in use)."""
 
 import sys
 

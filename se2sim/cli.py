@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.util
 import inspect
 import io
 import os
@@ -300,6 +301,13 @@ def cmd_replay(args: argparse.Namespace) -> int:
         return _fail(problem)
     try:
         rec = replay.load(args.file)
+    except replay.WorldlessRecording as err:
+        if not (args.view or args.web) or args.check or args.export or args.plot:
+            return _fail(str(err))
+        _notice(f"{args.file}: no se2sim world in it (frames only): shown as it is")
+        if args.view and not _view(Path(args.file)):
+            return 1
+        return _serve_web(Path(args.file), args.port, 0) if args.web else 0
     except replay.RecordingError as err:
         return _fail(str(err))
     print(replay.summary(rec))
@@ -481,16 +489,38 @@ def cmd_eval(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_bench(_: argparse.Namespace) -> int:
-    root = Path(__file__).resolve().parent.parent / "benchmarks"
-    scripts = sorted(root.glob("bench_*.py"))
+# benchmarks that need more than the extra 'bench' (their peers skip themselves): the extra
+# and the modules it brings
+BENCH_EXTRAS = {"bench_learn": ("rl", ("stable_baselines3", "torch")),
+                "bench_sweep": ("scale", ("ray",))}
+BENCH_DIR = Path(__file__).resolve().parent.parent / "benchmarks"  # (in a source checkout)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """``se2sim bench [NAME ...]``: each benchmark in its own process, in name order; one
+    whose extra is missing is skipped, saying which; the failures are named at the end."""
+    scripts = {p.stem: p for p in sorted(BENCH_DIR.glob("bench_*.py"))}
     if not scripts:
         return _fail("benchmarks/ is not here: run `se2sim bench` from a source checkout")
-    for script in scripts:
-        print(f"== {script.name}", flush=True)
-        done = subprocess.run([sys.executable, str(script)], check=False)
+    names = [n if n.startswith("bench_") else f"bench_{n}" for n in args.names] or list(scripts)
+    unknown = [n for n in names if n not in scripts]
+    if unknown:
+        return _fail(f"no benchmark {', '.join(unknown)}; there are: "
+                     f"{', '.join(n.removeprefix('bench_') for n in scripts)}")
+    failed = []
+    for name in names:
+        extra, modules = BENCH_EXTRAS.get(name, ("", ()))
+        missing = [m for m in modules if importlib.util.find_spec(m) is None]
+        if missing:
+            print(f"== {name}.py: skipped, it needs the extra '{extra}' ({', '.join(missing)} "
+                  f"missing): pip install -e '.[{extra}]'", flush=True)
+            continue
+        print(f"== {name}.py", flush=True)
+        done = subprocess.run([sys.executable, str(scripts[name])], check=False)
         if done.returncode:
-            return _fail(f"{script.name} failed with exit code {done.returncode}")
+            failed.append(f"{name}.py (exit code {done.returncode})")
+    if failed:
+        return _fail(f"failed: {', '.join(failed)}")
     return 0
 
 
@@ -613,9 +643,13 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--engine", choices=("sb3", "rllib"), default=None,
                     help="default: rllib for an RLlib checkpoint folder, else sb3")
     ev.set_defaults(func=cmd_eval)
-    sub.add_parser("bench", help="run the benchmarks (source checkout)",
-                   description="Run the benchmarks (source checkout, extra 'bench').").set_defaults(
-        func=cmd_bench)
+    bench = sub.add_parser("bench", help="run the benchmarks (source checkout)",
+                           description="Run the benchmarks (source checkout, extra 'bench'; "
+                                       "bench_learn needs 'rl' and bench_sweep 'scale', and "
+                                       "are skipped without them).")
+    bench.add_argument("names", nargs="*", metavar="NAME",
+                       help="which ones, e.g. se3 world (default: all)")
+    bench.set_defaults(func=cmd_bench)
     sw = sub.add_parser("sweep", help="run a sweep of episodes on Ray (extra 'scale')",
                         description="Run the episodes of a sweep spec (TOML) on Ray: a local "
                                     "Ray, or the cluster at --address. Results go to "

@@ -34,6 +34,7 @@ __all__ = [
     "CheckReport",
     "Recording",
     "RecordingError",
+    "WorldlessRecording",
     "check",
     "export",
     "export_columns",
@@ -50,6 +51,11 @@ class RecordingError(ValueError):
 
     def __init__(self, message: str) -> None:
         super().__init__(printable(message, limit=600))
+
+
+class WorldlessRecording(RecordingError):
+    """A readable ``.rrd`` with no se2sim world in it (frames only, as ``se3_deltas``
+    writes, or another program's): nothing to replay, but the viewer can show it."""
 
 
 def printable(text: str, limit: int = 200) -> str:
@@ -245,9 +251,10 @@ def load(path: str | Path) -> Recording:
         if truncated:
             raise RecordingError(f"{path}: cut before its world config was written (a crash "
                                  "at the very start?)")
-        raise RecordingError(f"{path}: not a recording of an se2sim world (no world config "
-                             f"property; a recording of frames only, such as se3_deltas', "
-                             f"opens in the viewer: rerun {path})")
+        raise WorldlessRecording(f"{path}: not a recording of an se2sim world (no world "
+                                 "config property), so nothing to replay or check; a "
+                                 "recording of frames only, such as se3_deltas.rrd, opens in "
+                                 f"the viewer: se2sim replay {path} --web, or rerun {path}")
     try:
         config = WorldConfig.from_toml(props["config_toml"])
     except (ValueError, TypeError, OverflowError, RecursionError) as err:
@@ -351,7 +358,7 @@ def summary(source: str | Path | Recording) -> str:
         lines.append(
             f"  episode {e}{label}: {len(traj)} steps, "
             f"{traj.times[-1] - traj.times[0]:.3f} s, path {traj.path_length:.3f} m, final "
-            f"pose x={T.x:.4f} m y={T.y:.4f} m θ={T.theta:.4f} rad, contact steps: "
+            f"pose x={T.x:z.4f} m y={T.y:z.4f} m θ={T.theta:z.4f} rad, contact steps: "
             f"{len(hits)}" + (f" [{listed}]" if len(hits) else ""))
     return "\n".join(lines)
 

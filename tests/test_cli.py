@@ -428,3 +428,26 @@ def test_the_command_ignores_ctrl_c_once_its_work_is_done():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=60)
     assert done.stdout.strip().splitlines()[-1] == "0 True", done.stderr
+
+
+def test_bench_skips_what_needs_a_missing_extra_and_names_every_failure(
+        capsys, tmp_path, monkeypatch):
+    """(Newcomer: with only the extra 'bench', `se2sim bench` stopped at bench_learn's
+    traceback and never ran the rest.) A benchmark whose extra is missing is skipped with
+    the install line; a failing one does not stop the others; the failures are named."""
+    import se2sim.cli as cli
+
+    for name, code in (("bench_alpha", 0), ("bench_beta", 3), ("bench_gamma", 0),
+                       ("bench_needs", 0)):
+        (tmp_path / f"{name}.py").write_text(f"print('ran {name}')\nraise SystemExit({code})\n")
+    monkeypatch.setattr(cli, "BENCH_DIR", tmp_path)
+    monkeypatch.setattr(cli, "BENCH_EXTRAS", {"bench_needs": ("rl", ("no_such_module_xyz",))})
+    assert main(["bench"]) == 2
+    out, err = capsys.readouterr()
+    assert "== bench_needs.py: skipped, it needs the extra 'rl' (no_such_module_xyz " \
+           "missing): pip install -e '.[rl]'" in out
+    assert err.strip() == "se2sim: error: failed: bench_beta.py (exit code 3)"
+    assert main(["bench", "alpha", "gamma"]) == 0
+    assert main(["bench", "nope"]) == 2
+    assert "no benchmark bench_nope; there are: alpha, beta, gamma, needs" in \
+        capsys.readouterr().err

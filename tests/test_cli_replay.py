@@ -96,7 +96,9 @@ def test_summary_gives_steps_and_final_pose_of_each_episode(capsys, good):
         T = ep.poses[-1]
         line = next(x for x in out.splitlines() if x.strip().startswith(f"episode {e}:"))
         assert f"{len(ep.cmds)} steps" in line
-        assert f"final pose x={T.x:.4f} m y={T.y:.4f} m θ={T.theta:.4f} rad" in line
+        # (a negative value that rounds to zero prints as 0.0000, not -0.0000: newcomer)
+        assert f"final pose x={T.x:z.4f} m y={T.y:z.4f} m θ={T.theta:z.4f} rad" in line
+        assert "-0.0000" not in line
         assert f"contact steps: {sum(ep.contacts)}" in line
 
 
@@ -501,3 +503,28 @@ def test_control_characters_in_a_typed_path_never_reach_the_terminal(capsys, tmp
     code, _, err = run(capsys, str(missing))
     assert_one_line_error(code, err)
     assert "\x1b" not in err and "\\x1b[31mred.rrd" in err
+
+
+def test_a_recording_without_a_world_is_served_but_not_replayed(capsys, tmp_path, monkeypatch):
+    """(Newcomer: `replay logs/se3_deltas.rrd --web` was refused, so a frames-only recording
+    could not be watched from a server.) --web and --view show it, with a notice; --check,
+    --export, --plot and a plain replay refuse it in one line that says how to view it."""
+    import se2sim.cli as cli
+
+    frames = tmp_path / "frames.rrd"
+    stream = rr.RecordingStream("someone-else", recording_id="frames")
+    stream.save(frames)
+    stream.log("frame", rr.Transform3D(translation=[1.0, 2.0, 3.0]))
+    stream.disconnect()
+    served = []
+    monkeypatch.setattr(cli, "_serve_web", lambda path, port, status: served.append(
+        (path, port, status)) or status)
+    code, _, err = run(capsys, str(frames), "--web", "--port", "9391")
+    assert code == 0 and served == [(frames, 9391, 0)]
+    assert err.strip() == f"se2sim: {frames}: no se2sim world in it (frames only): shown as it is"
+    for extra in ([], ["--check"], ["--export", str(tmp_path / "x.csv")], ["--web", "--check"]):
+        code, _, err = run(capsys, str(frames), *extra)
+        assert_one_line_error(code, err)
+        assert "not a recording of an se2sim world" in err
+        assert f"se2sim replay {frames} --web" in err
+    assert len(served) == 1
