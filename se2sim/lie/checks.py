@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -31,7 +32,7 @@ __all__ = [
     "real_array",
     "real_number",
     "real_or_array",
-    "stack_items",
+    "stacked",
     "tail_shape",
     "tolerance",
     "unit_interval",
@@ -285,10 +286,13 @@ def check_rotation_block(name: str, R: np.ndarray, atol: float) -> float:
     return err
 
 
-def stack_items(name: str, items: Any, axis: Any, kind: type[Any]) -> list[Any]:
-    """``items`` as a list of ``kind`` elements of one shape that ``np.stack`` can stack
-    along ``axis``; ``TypeError`` / ``ValueError`` naming ``name``, the element and the
-    shapes otherwise."""
+def stacked(name: str, items: Any, axis: Any, kind: type[Any],
+            build: Callable[[list[Any]], Any]) -> Any:
+    """``build(items)`` for ``items``, a sequence of ``kind`` elements of one shape that
+    ``np.stack`` can stack along ``axis``; ``TypeError`` / ``ValueError`` naming ``name``,
+    the element and the shapes otherwise. ``build`` stacks the elements' parts with numpy,
+    which refuses parts of different shapes: the shapes are compared one by one only then,
+    for the message (a recording stacks 1000 single poses a flush)."""
     if (isinstance(items, (str, bytes)) or not hasattr(items, "__iter__")
             or (isinstance(items, kind) and items.shape == ())):
         what = f"a single {kind.__name__}" if isinstance(items, kind) else type(items).__name__
@@ -299,18 +303,21 @@ def stack_items(name: str, items: Any, axis: Any, kind: type[Any]) -> list[Any]:
                          f"{kind.__name__}.identity(shape=(0,)))")
     if not _is_int(axis):
         raise TypeError(f"axis must be an int, got {describe(axis)}")
-    shape: tuple[int, ...] | None = None
-    for i, item in enumerate(items):
-        if type(item) is not kind and not isinstance(item, kind):
-            raise TypeError(f"{name}[{i}] must be an {kind.__name__}, got "
-                            f"{type(item).__name__}")
-        if shape is None:
-            shape = item.shape
-        elif item.shape != shape:
-            raise ValueError(f"{name} must have one shape: {name}[0] has shape {shape}, "
-                             f"{name}[{i}] has {item.shape}")
-    ndim = len(shape or ()) + 1
+    if not all(type(item) is kind for item in items):
+        for i, item in enumerate(items):
+            if not isinstance(item, kind):
+                raise TypeError(f"{name}[{i}] must be an {kind.__name__}, got "
+                                f"{type(item).__name__}")
+    shape = items[0].shape
+    ndim = len(shape) + 1
     if not -ndim <= axis < ndim:
         raise ValueError(f"axis must be in [{-ndim}, {ndim - 1}] to stack {name} of shape "
                          f"{shape}, got {axis}")
-    return items
+    try:
+        return build(items)
+    except ValueError:
+        for i, item in enumerate(items):
+            if item.shape != shape:
+                raise ValueError(f"{name} must have one shape: {name}[0] has shape {shape}, "
+                                 f"{name}[{i}] has {item.shape}") from None
+        raise

@@ -173,9 +173,9 @@ class SE2:
 
         ``poses``: a non-empty sequence of ``SE2`` (``SE2.identity(shape=(0,))`` is the
         empty batch)."""
-        items = v.stack_items("poses", poses, axis, SE2)
-        return cls._make(c.stack_parts([T._rot for T in items], axis),
-                         c.stack_parts([T._trans for T in items], axis))
+        return v.stacked("poses", poses, axis, SE2, lambda items: cls._make(
+            c.stack_parts([T._rot for T in items], axis),
+            c.stack_parts([T._trans for T in items], axis)))
 
     @staticmethod
     def interpolate(T0: SE2, T1: SE2, t: ArrayLike) -> SE2:

@@ -200,12 +200,14 @@ class SE3:
     def stack(cls, poses: Sequence[SE3], axis: int = 0) -> SE3:
         """Stack poses of one shape into a batch along a new ``axis``; ``poses``: a non-empty
         sequence of ``SE3``."""
-        items = v.stack_items("poses", poses, axis, SE3)
-        a = stack_parts([T._a for T in items], axis)
-        b = stack_parts([T._b for T in items], axis)
-        # A new axis counted from the end of the batch shape, not of (..., 3).
-        t = stack_parts([T._t for T in items], axis if axis >= 0 else axis - 1, np.float64)
-        return cls._make(a, b, t)
+        def build(items: list[SE3]) -> SE3:
+            a = stack_parts([T._a for T in items], axis)
+            b = stack_parts([T._b for T in items], axis)
+            # A new axis counted from the end of the batch shape, not of (..., 3).
+            t = stack_parts([T._t for T in items], axis if axis >= 0 else axis - 1, np.float64)
+            return cls._make(a, b, t)
+
+        return v.stacked("poses", poses, axis, SE3, build)
 
     @staticmethod
     def interpolate(T0: SE3, T1: SE3, t: ArrayLike) -> SE3:

@@ -82,8 +82,8 @@ class SO2:
     def stack(cls, rotations: Sequence[SO2], axis: int = 0) -> SO2:
         """Stack rotations of one shape into a batch along a new ``axis``; ``rotations``: a
         non-empty sequence of ``SO2``."""
-        items = v.stack_items("rotations", rotations, axis, SO2)
-        return cls._make(c.stack_parts([r._z for r in items], axis))
+        return v.stacked("rotations", rotations, axis, SO2, lambda items: cls._make(
+            c.stack_parts([r._z for r in items], axis)))
 
     # -- accessors ------------------------------------------------------------------------
     @property

@@ -181,9 +181,8 @@ class SO3:
     def stack(cls, rotations: Sequence[SO3], axis: int = 0) -> SO3:
         """Stack rotations of one shape into a batch along a new ``axis``; ``rotations``: a
         non-empty sequence of ``SO3``."""
-        items = v.stack_items("rotations", rotations, axis, SO3)
-        return cls._make(stack_parts([R._a for R in items], axis),
-                         stack_parts([R._b for R in items], axis))
+        return v.stacked("rotations", rotations, axis, SO3, lambda items: cls._make(
+            stack_parts([R._a for R in items], axis), stack_parts([R._b for R in items], axis)))
 
     @staticmethod
     def interpolate(R0: SO3, R1: SO3, t: ArrayLike) -> SO3:

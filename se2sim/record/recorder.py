@@ -82,10 +82,11 @@ class Recorder:
 
     ``name``: scenario name (file name and recording property); ``path``: output file
     (default ``default_path(name, log_dir)``); ``flush_every``: steps buffered before they
-    are sent; ``flush_seconds``: a step also flushes the buffer when this much wall-clock
-    time passed since the last flush (so a crash mid-run loses at most about that much of
-    a busy run; the buffer is checked when a step arrives); ``properties``: extra string
-    properties to store.
+    are sent (a flush costs 1.5–5 ms whatever its size, plus ~4 µs a row);
+    ``flush_seconds``: a step also flushes the buffer when this much wall-clock time passed
+    since the last flush (so a crash mid-run loses at most about that much of a busy run;
+    the buffer is checked when a step arrives); ``properties``: extra string properties to
+    store.
 
     The file is created (or, for a given ``path``, opened) and locked at construction and
     held until ``close``: a second recorder on the same path, in this process or another,
@@ -94,7 +95,7 @@ class Recorder:
     """
 
     def __init__(self, name: str = "run", path: str | Path | None = None, *,
-                 log_dir: str | Path = "logs", flush_every: int = 1000,
+                 log_dir: str | Path = "logs", flush_every: int = 4000,
                  flush_seconds: float = 1.0,
                  properties: dict[str, str] | None = None) -> None:
         if not isinstance(flush_every, int) or flush_every < 1:

@@ -5,6 +5,8 @@ signed-zero and huge translations included). The oracle is numpy's own ``np.stac
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -61,3 +63,23 @@ def test_stack_of_many_singles(group: type) -> None:
                                   np.stack([T.params for T in items]), strict=True)
     np.testing.assert_array_equal(group.stack(items, axis=-1).params,
                                   np.stack([T.params for T in items]), strict=True)
+
+
+SHAPES = [(), (1,), (2,), (0,), (1, 1), (2, 1), (1, 2), (0, 2)]
+
+
+@pytest.mark.parametrize("group", list(GROUPS))
+def test_stack_refuses_every_pair_of_different_shapes_naming_both(group: type) -> None:
+    """stack leaves the shape check to numpy and compares shapes only when numpy refuses:
+    every pair of different shapes (a single and a one-element batch, transposed batches,
+    empty ones), at either end, along the first and the last axis, is the one named error."""
+    for first in SHAPES:
+        for second in SHAPES:
+            if first == second:
+                continue
+            for axis in (0, -1):
+                items = [group.identity(first), group.identity(first), group.identity(second)]
+                with pytest.raises(ValueError, match=(
+                        rf"must have one shape: \w+\[0\] has shape {re.escape(str(first))}, "
+                        rf"\w+\[2\] has {re.escape(str(second))}")):
+                    group.stack(items, axis=axis)
