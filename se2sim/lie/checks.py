@@ -294,8 +294,10 @@ def stacked(name: str, items: Any, axis: Any, kind: type[Any],
     which refuses parts of different shapes: the shapes are compared one by one only then,
     for the message (a recording stacks 1000 single poses a flush)."""
     if (isinstance(items, (str, bytes)) or not hasattr(items, "__iter__")
-            or (isinstance(items, kind) and items.shape == ())):
-        what = f"a single {kind.__name__}" if isinstance(items, kind) else type(items).__name__
+            or (isinstance(items, kind) and items.shape == ())
+            or (isinstance(items, np.ndarray) and items.ndim == 0)):
+        what = (f"a single {kind.__name__}" if isinstance(items, kind) else
+                "a 0-d array" if isinstance(items, np.ndarray) else type(items).__name__)
         raise TypeError(f"{name} must be a sequence of {kind.__name__}, got {what}")
     items = list(items)
     if not items:
@@ -311,13 +313,19 @@ def stacked(name: str, items: Any, axis: Any, kind: type[Any],
     shape = items[0].shape
     ndim = len(shape) + 1
     if not -ndim <= axis < ndim:
+        _one_shape(name, items, shape)  # (items of two shapes: that is the mistake to name)
         raise ValueError(f"axis must be in [{-ndim}, {ndim - 1}] to stack {name} of shape "
                          f"{shape}, got {axis}")
     try:
         return build(items)
     except ValueError:
-        for i, item in enumerate(items):
-            if item.shape != shape:
-                raise ValueError(f"{name} must have one shape: {name}[0] has shape {shape}, "
-                                 f"{name}[{i}] has {item.shape}") from None
+        _one_shape(name, items, shape)
         raise
+
+
+def _one_shape(name: str, items: list[Any], shape: tuple[int, ...]) -> None:
+    """``ValueError`` naming the first of ``items`` whose shape is not ``shape``."""
+    for i, item in enumerate(items):
+        if item.shape != shape:
+            raise ValueError(f"{name} must have one shape: {name}[0] has shape {shape}, "
+                             f"{name}[{i}] has {item.shape}")

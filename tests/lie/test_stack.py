@@ -83,3 +83,25 @@ def test_stack_refuses_every_pair_of_different_shapes_naming_both(group: type) -
                         rf"must have one shape: \w+\[0\] has shape {re.escape(str(first))}, "
                         rf"\w+\[2\] has {re.escape(str(second))}")):
                     group.stack(items, axis=axis)
+
+
+@pytest.mark.parametrize("group", list(GROUPS))
+def test_two_shapes_are_named_before_an_axis_only_one_of_them_allows(group: type) -> None:
+    """(Red team: an axis in range for the later items but not the first was blamed on the
+    axis.) Items of two shapes are the mistake named, whatever the axis."""
+    items = [group.identity(), group.identity((2, 3)), group.identity((2, 3))]
+    for axis in (2, -3, 0):
+        with pytest.raises(ValueError, match=r"must have one shape: \w+\[0\] has shape \(\), "
+                                             r"\w+\[1\] has \(2, 3\)"):
+            group.stack(items, axis=axis)
+    with pytest.raises(ValueError, match=r"axis must be in \[-3, 2\].*got 3"):
+        group.stack(items[1:], axis=3)
+
+
+@pytest.mark.parametrize("group", list(GROUPS))
+def test_a_0d_array_is_not_a_sequence(group: type) -> None:
+    holder = np.empty((), dtype=object)
+    holder[()] = group.identity()
+    with pytest.raises(TypeError, match=rf"must be a sequence of {group.__name__}, got a 0-d "
+                                        "array"):
+        group.stack(holder)
