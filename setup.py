@@ -1,7 +1,7 @@
 """Build script for the one compiled part: ``se2sim.lie._native`` (the single-pose SE3
-compose; see its source). Everything else is in pyproject.toml. The extension is optional:
-without a C compiler the install goes on and ``SE3 @ SE3`` runs its Python formulas (the
-same bits, about 4× slower; ``se2sim.lie.se3.NATIVE`` says which is in use)."""
+compose and SO3 log; see its source). Everything else is in pyproject.toml. The extension is
+optional: without a C compiler the install goes on and those run their Python formulas (the
+same bits, 2.5-4x slower; ``se2sim.lie.se3.NATIVE`` / ``so3.NATIVE`` say which is in use)."""
 
 import sys
 

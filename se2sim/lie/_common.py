@@ -16,6 +16,7 @@ nothing but its results (see "batched kernels" below).
 from __future__ import annotations
 
 import math
+import os
 import threading
 from typing import Any
 
@@ -32,6 +33,7 @@ __all__ = [
     "exp_batch",
     "freeze",
     "log_batch",
+    "native_module",
     "not_equal",
     "shape_of",
     "stack_parts",
@@ -78,6 +80,19 @@ def stack_parts(parts: list[Any], axis: int, dtype: Any = np.complex128) -> np.n
     if axis % ndim == 0:
         return np.array(parts, dtype=dtype)
     return np.stack([np.asarray(p, dtype=dtype) for p in parts], axis=axis)
+
+
+def native_module() -> Any:
+    """``se2sim.lie._native`` (the compiled single-element kernels), or ``None`` where it is
+    not built or ``SE2SIM_PURE_PYTHON`` is set (to anything but "", 0, false, no, off)."""
+    if os.environ.get("SE2SIM_PURE_PYTHON", "").strip().lower() not in ("", "0", "false",
+                                                                          "no", "off"):
+        return None
+    try:
+        from se2sim.lie import _native
+    except ImportError:
+        return None
+    return _native
 
 
 def unit_from_angle(theta: Any) -> Scalar:

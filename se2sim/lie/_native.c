@@ -1,4 +1,4 @@
-/* se2sim.lie._native: the single-pose SE3 compose, compiled.
+/* se2sim.lie._native: the single-pose SE3 compose and SO3 log, compiled.
  *
  * SE3 stores a single pose as three slots: _a, _b (the unit quaternion as a complex pair,
  * q = a + b j with a = w + x i, b = y + z i) and _t (a tuple of three floats). In CPython
@@ -13,10 +13,16 @@
  *
  * bind(SE3) records the class and the offsets of its three slots, read from the slots'
  * member descriptors; se3.py calls it once at import.
+ *
+ * log_into(a, b, out) writes SO3's single log into a fresh (3,) array, as
+ * so3._log_single_into does: 0.46 us in Python, most of it the arithmetic and packing.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <structmember.h>
+
+#include <math.h>
+#include <string.h>
 
 /* The bits must be the Python formulas': no fast-math (the build then fails and the install
  * falls back to Python), and no fused multiply-add, which GCC's SLP vectoriser emits under
@@ -177,17 +183,76 @@ compose(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     return out;
 }
 
+/* log_into(a, b, out): the rotation vector of the unit quaternion (a, b), q = a + b j, into
+ * out (a writable C-contiguous buffer of three float64), with so3._log_single_into's
+ * operations in its order (its sqrt, atan2 and copysign are libm's, as Python's math
+ * module's are for finite numbers). True when written; False, nothing written, unless a
+ * and b are exact complex numbers whose parts and |u| are finite and q is not 0 (Python
+ * then does it, or raises). */
+static PyObject *
+log_into(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (nargs != 3) {
+        PyErr_Format(PyExc_TypeError, "log_into takes 3 arguments (%zd given)", nargs);
+        return NULL;
+    }
+    if (!PyComplex_CheckExact(args[0]) || !PyComplex_CheckExact(args[1])) {
+        Py_RETURN_FALSE;
+    }
+    const Py_complex a = ((PyComplexObject *)args[0])->cval;
+    const Py_complex b = ((PyComplexObject *)args[1])->cval;
+    const double x = a.imag, y = b.real, z = b.imag, w = a.real;
+    const double s = sqrt(x * x + y * y + z * z);
+    if (!isfinite(w) || !isfinite(s) || (s == 0.0 && w == 0.0)) {
+        Py_RETURN_FALSE;  /* (q = 0: Python's 2 / |w| raises ZeroDivisionError) */
+    }
+    double r;
+    if (s == 0.0) {
+        r = copysign(2.0 / fabs(w), w);
+    }
+    else if (w > 0.0) {
+        r = 2.0 * atan2(s, w) / s;
+    }
+    else if (w < 0.0) {
+        r = -2.0 * atan2(s, -w) / s;
+    }
+    else {
+        r = copysign(2.0 * atan2(s, 0.0) / s, w);
+    }
+    Py_buffer view;
+    if (PyObject_GetBuffer(args[2], &view, PyBUF_WRITABLE | PyBUF_FORMAT | PyBUF_C_CONTIGUOUS)
+        < 0) {
+        return NULL;
+    }
+    if (view.len != 3 * (Py_ssize_t)sizeof(double) || view.format == NULL
+        || strcmp(view.format, "d") != 0) {
+        PyBuffer_Release(&view);
+        PyErr_SetString(PyExc_TypeError, "log_into: out must be a float64 array of 3");
+        return NULL;
+    }
+    double *out = (double *)view.buf;
+    out[0] = r * x;
+    out[1] = r * y;
+    out[2] = r * z;
+    PyBuffer_Release(&view);
+    Py_RETURN_TRUE;
+}
+
 static PyMethodDef methods[] = {
     {"bind", bind, METH_O,
      "bind(cls): the class whose single poses compose() composes (reads its slot offsets)."},
     {"compose", (PyCFunction)(void (*)(void))compose, METH_FASTCALL,
      "compose(T1, T2): T1 @ T2 for two single poses of the bound class, else None."},
+    {"log_into", (PyCFunction)(void (*)(void))log_into, METH_FASTCALL,
+     "log_into(a, b, out): the rotation vector of (a, b) into out (3 float64); False where "
+     "it leaves that to Python."},
     {NULL, NULL, 0, NULL},
 };
 
 static struct PyModuleDef module_def = {
     PyModuleDef_HEAD_INIT, "_native",
-    "The single-pose SE3 compose, compiled (bit for bit se3._compose_single).", -1, methods,
+    "The single-pose SE3 compose and SO3 log, compiled (bit for bit their Python formulas).",
+    -1, methods,
 };
 
 PyMODINIT_FUNC

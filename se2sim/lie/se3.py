@@ -26,7 +26,6 @@ Tangent vectors are ``ξ = (v, ω) = (vx, vy, vz, ωx, ωy, ωz)`` [m, m, m, rad
 from __future__ import annotations
 
 import math
-import os
 import struct
 import warnings
 from collections.abc import Iterator, Sequence
@@ -38,7 +37,14 @@ from numpy.typing import ArrayLike
 from se2sim.lie import _quat as q
 from se2sim.lie import _se3_kernels as k
 from se2sim.lie import checks as v
-from se2sim.lie._common import FloatOrArray, freeze, not_equal, shape_of, stack_parts
+from se2sim.lie._common import (
+    FloatOrArray,
+    freeze,
+    native_module,
+    not_equal,
+    shape_of,
+    stack_parts,
+)
 from se2sim.lie.checks import FROM_MATRIX_ATOL_MAX
 from se2sim.lie.frame import Frame
 from se2sim.lie.so3 import (
@@ -529,12 +535,8 @@ def _native_compose() -> Any:
     """The single-pose compose: ``_native.compose`` where the C extension is built, gives
     the Python formulas' bits here and ``SE2SIM_PURE_PYTHON`` is unset (or 0, false, no,
     off), else ``_compose_single``."""
-    if os.environ.get("SE2SIM_PURE_PYTHON", "").strip().lower() not in ("", "0", "false",
-                                                                          "no", "off"):
-        return _compose_single
-    try:
-        from se2sim.lie import _native
-    except ImportError:
+    _native = native_module()
+    if _native is None:
         return _compose_single
     _native.bind(SE3)
     if not _agrees(_native.compose):

@@ -13,7 +13,9 @@ serves both, as SE2's complex numbers do. Against the alternatives, per element 
 of 10⁵: a quaternion product is 4 complex products (≈ 2.4 ns each, SIMD) where four float
 arrays take 16 products and 12 sums (≈ 1 ns each), and 3×3 matrices take 27 products and 18
 sums and twice the memory; for one element, four Python floats take 28 arithmetic steps
-against 8 with complex numbers. Matrices are made on demand (``as_matrix``).
+against 8 with complex numbers. Matrices are made on demand (``as_matrix``). A single
+rotation's ``log`` is compiled (``_native.log_into``: 0.2 µs against 0.46 µs for the same
+formulas in Python, the same bits; the Python formulas run where it is not built).
 
 Validation at the boundary: ``from_quaternion`` refuses ``||q| − 1| > UNIT_TOLERANCE``
 (1e-9) instead of normalising silently; ``from_matrix`` refuses reflections,
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import math
 import struct
+import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -33,7 +36,14 @@ from numpy.typing import ArrayLike
 from se2sim.lie import _quat as q
 from se2sim.lie import _rot3
 from se2sim.lie import checks as v
-from se2sim.lie._common import FloatOrArray, freeze, not_equal, shape_of, stack_parts
+from se2sim.lie._common import (
+    FloatOrArray,
+    freeze,
+    native_module,
+    not_equal,
+    shape_of,
+    stack_parts,
+)
 from se2sim.lie.checks import FROM_MATRIX_ATOL_MAX, UNIT_TOLERANCE
 
 __all__ = ["SO3", "check_unit_quaternion", "quat_parts", "require_so3"]
@@ -278,25 +288,13 @@ class SO3:
         return SO3._make(a.conjugate() / n, -b / n)
 
     def log(self) -> np.ndarray:
-        """Logarithm: rotation vectors ``(..., 3)`` [rad], ``|ω|`` in [0, π] (``_quat``)."""
+        """Logarithm: rotation vectors ``(..., 3)`` [rad], ``|ω|`` in [0, π] (``_quat``; a
+        single rotation's in C where it is built, ``_log_single_into``'s bits)."""
         a = self._a
-        if type(a) is complex:  # inline: the formulas of _quat.log_single, 2r at once
-            b = self._b
-            x = a.imag
-            y = b.real
-            z = b.imag
-            s = _sqrt(x * x + y * y + z * z)
-            w = a.real
-            if s == 0.0:
-                r = _copysign(2.0 / abs(w), w)
-            elif w > 0.0:  # (the sign of w as copysign(r, w) gives it, without the calls)
-                r = 2.0 * _atan2(s, w) / s
-            elif w < 0.0:
-                r = -2.0 * _atan2(s, -w) / s
-            else:  # w = ±0 (θ = π): its sign picks ±k̂, as in the batch
-                r = _copysign(2.0 * _atan2(s, 0.0) / s, w)
+        if type(a) is complex:
             out = _empty(3)
-            _pack3(out, 0, r * x, r * y, r * z)
+            if not _log_into(a, self._b, out):  # (compiled; False: not finite, Python's)
+                _log_single_into(a, self._b, out)
             return out
         return q.log_batch(a, self._b)
 
@@ -465,6 +463,27 @@ def _floats(parts: tuple[np.ndarray, ...]) -> Any:
     return tuple(float(p) if np.ndim(p) == 0 else p for p in parts)
 
 
+def _log_single_into(a: complex, b: complex, out: np.ndarray) -> bool:
+    """The rotation vector of a single unit quaternion ``(a, b)`` into ``out`` ``(3,)``
+    [rad]: the formulas of ``_quat.log_single``, ``2r`` at once. ``_native.log_into`` gives
+    the same bits where it is built (for finite numbers; it leaves the rest to this)."""
+    x = a.imag
+    y = b.real
+    z = b.imag
+    s = _sqrt(x * x + y * y + z * z)
+    w = a.real
+    if s == 0.0:
+        r = _copysign(2.0 / abs(w), w)
+    elif w > 0.0:  # (the sign of w as copysign(r, w) gives it, without the calls)
+        r = 2.0 * _atan2(s, w) / s
+    elif w < 0.0:
+        r = -2.0 * _atan2(s, -w) / s
+    else:  # w = ±0 (θ = π): its sign picks ±k̂, as in the batch
+        r = _copysign(2.0 * _atan2(s, 0.0) / s, w)
+    _pack3(out, 0, r * x, r * y, r * z)
+    return True
+
+
 def _parts_from_matrix(name: str, M: np.ndarray, atol: float) -> tuple[Any, Any]:
     """Checked ``(a, b)`` of rotation blocks ``(..., 3, 3)`` (see ``SO3.from_matrix``)."""
     err = v.check_rotation_block(name, M, atol)
@@ -494,3 +513,33 @@ def rotate_points(a: Any, b: Any, points: Any, what: str, shape: tuple[int, ...]
     out = np.empty((*np.shape(x), 3))
     out[..., 0], out[..., 1], out[..., 2] = x, y, z
     return out
+
+
+def _native_log() -> Any:
+    """The single log: ``_native.log_into`` where it is built, gives the Python formulas'
+    bits on fixed hard cases here and ``SE2SIM_PURE_PYTHON`` is off; else
+    ``_log_single_into``."""
+    native = native_module()
+    if native is None:
+        return _log_single_into
+    out, want = np.empty(3), np.empty(3)
+    for a, b in _LOG_CHECKS:
+        if not native.log_into(a, b, out):
+            continue
+        _log_single_into(a, b, want)
+        if out.tobytes() != want.tobytes():
+            warnings.warn("se2sim.lie._native was built with other floating-point rules than "
+                          "Python's: SO3.log uses its Python formulas", RuntimeWarning,
+                          stacklevel=2)
+            return _log_single_into
+    return native.log_into
+
+
+# angles 0, 1e-12, 1e-9, ~1, π − 1e-9, π (w = ±0) about tilted axes, and non-unit ones
+_LOG_CHECKS = [(complex(math.cos(h), math.sin(h) * 0.48), complex(math.sin(h) * 0.6,
+                                                                   math.sin(h) * -0.64))
+               for h in (0.0, 5e-13, 5e-10, 0.3, 1.1, 0.5 * math.pi - 5e-10)]
+_LOG_CHECKS += [(complex(0.0, 0.6), 0.8j), (complex(-0.0, 0.6), 0.8j), (complex(-0.9, 0.1),
+                0.3 + 0.2j), (complex(3.0, -2.0), 1e-3 - 7j), (1 + 0j, 0j), (-1e-300 + 0j, 0j)]
+_log_into = _native_log()
+NATIVE: bool = _log_into is not _log_single_into  # whether the compiled single log is in use

@@ -1,4 +1,5 @@
-"""The compiled single-pose SE3 compose (``se2sim.lie._native``) against its Python formulas.
+"""The compiled single-element kernels (``se2sim.lie._native``) against their Python formulas:
+the SE3 compose (``se3._compose_single``) and the SO3 log (``so3._log_single_into``).
 
 ``_native.compose`` must give ``_compose_single``'s bits on every input, legal or not (unit
 and non-unit quaternions, magnitudes from 1e-300 to 1e300, signed zeros, inf, nan), hand
@@ -23,8 +24,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import se2sim.lie.se3 as se3_module
+import se2sim.lie.so3 as so3_module
 from se2sim.lie.se3 import SE3, _compose_single
-from se2sim.lie.so3 import SO3
+from se2sim.lie.so3 import SO3, _log_single_into
 
 try:
     from se2sim.lie import _native as native
@@ -53,12 +55,13 @@ def bits(T: SE3) -> bytes:
 
 def test_the_extension_is_built_and_in_use() -> None:
     """A checkout installed with ``pip install -e .`` builds it (gcc); where it is missing,
-    SE3 @ SE3 falls back to Python, about 4× slower, and this test says so."""
+    SE3 @ SE3 and SO3.log fall back to Python, 2.5–4× slower, and this test says so."""
     assert native is not None, "se2sim.lie._native is not built: reinstall, pip install -e ."
     if PURE:
         pytest.skip("SE2SIM_PURE_PYTHON is set")
     assert se3_module.NATIVE, "se2sim.lie._native did not load: reinstall with pip install -e ."
     assert se3_module._compose is native.compose
+    assert so3_module.NATIVE and so3_module._log_into is native.log_into
 
 
 def random_parts(rng: np.random.Generator) -> tuple[complex, complex, tuple[float, ...]]:
@@ -308,3 +311,118 @@ def test_pure_python_switch_values(monkeypatch: pytest.MonkeyPatch, value: str,
         assert (chosen is _compose_single) == pure
     else:
         assert chosen is _compose_single
+
+
+
+# -- the SO3 log ----------------------------------------------------------------------------
+def log_bits(compose_into: object, a: complex, b: complex) -> tuple[bool, bytes]:
+    out = np.full(3, 7.0)
+    written = compose_into(a, b, out)  # type: ignore[operator]
+    return bool(written), struct.pack("3d", *(math.nan if math.isnan(x) else x for x in out))
+
+
+def random_quaternion_parts(rng: np.random.Generator) -> tuple[complex, complex]:
+    """Unit quaternions near 0, near π (w ≈ ±0), anywhere; non-unit ones of any scale;
+    signed zeros, subnormals, inf and nan mixed in."""
+    kind = rng.integers(6)
+    if kind <= 1:
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+    elif kind == 2:  # angle near 0 or near π
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        half = rng.choice([0.0, 1e-300, 5e-13, 5e-10, np.pi / 2 - 5e-10, np.pi / 2])
+        q = np.r_[np.cos(half) * rng.choice([1.0, -1.0]), np.sin(half) * axis]
+    elif kind == 3:
+        q = rng.normal(size=4) * 10.0 ** rng.integers(-300, 300, size=4)
+    else:
+        specials = np.array([0.0, -0.0, math.inf, -math.inf, math.nan, 1e308, 5e-324, 1.0])
+        q = np.where(rng.random(4) < 0.5, rng.choice(specials, 4), rng.normal(size=4))
+    w, x, y, z = (float(c) for c in q)
+    return complex(w, x), complex(y, z)
+
+
+@needs_native
+def test_native_log_equals_python_bit_for_bit_on_random_input() -> None:
+    """20 000 seeded quaternions: where the C writes (finite parts), its bits are the
+    Python formulas'; where it does not, it says so and leaves ``out`` alone."""
+    rng = np.random.default_rng(15122026)
+    written = 0
+    for _ in range(20_000):
+        a, b = random_quaternion_parts(rng)
+        done, got = log_bits(native.log_into, a, b)
+        finite = all(math.isfinite(v) for v in (a.real, a.imag, b.real, b.imag))
+        if done:
+            written += 1
+            assert bits_of_python_log(a, b) == got, (a, b)
+        else:
+            assert got == struct.pack("3d", 7.0, 7.0, 7.0)
+            u2 = a.imag * a.imag + b.real * b.real + b.imag * b.imag
+            assert not finite or not math.isfinite(u2) or (u2 == 0.0 and a.real == 0.0)
+    assert written > 12_000
+
+
+def bits_of_python_log(a: complex, b: complex) -> bytes:
+    return log_bits(_log_single_into, a, b)[1]
+
+
+@needs_native
+@given(st.lists(finite, min_size=4, max_size=4))
+def test_native_log_equals_python_property(xs: list[float]) -> None:
+    a, b = complex(xs[0], xs[1]), complex(xs[2], xs[3])
+    done, got = log_bits(native.log_into, a, b)
+    if done:
+        assert got == bits_of_python_log(a, b)
+    elif not any(xs):  # q = 0: left to Python, which raises as it always did
+        with pytest.raises(ZeroDivisionError):
+            bits_of_python_log(a, b)
+
+
+@needs_native
+def test_so3_log_of_real_rotations_is_the_python_formulas() -> None:
+    """What users call: SO3.log() of rotations made by the API (exp at hard angles about
+    many axes, from_matrix, compositions), in use compiled, bit for bit the formulas."""
+    assert so3_module.NATIVE or PURE
+    rng = np.random.default_rng(4)
+    for _ in range(2000):
+        axis = rng.normal(size=3)
+        angle = rng.choice([0.0, 1e-12, 1e-9, 0.5, np.pi - 1e-9, np.pi, rng.uniform(0, np.pi)])
+        R = SO3.exp(axis / np.linalg.norm(axis) * angle) @ SO3.exp(rng.normal(size=3) * 1e-3)
+        want = np.empty(3)
+        _log_single_into(R._a, R._b, want)
+        assert R.log().tobytes() == want.tobytes()
+
+
+@needs_native
+def test_log_into_misuse_is_a_clear_error() -> None:
+    with pytest.raises(TypeError, match="3 arguments"):
+        native.log_into(1j, 1j)
+    with pytest.raises(TypeError, match="float64 array of 3"):
+        native.log_into(1 + 0j, 0j, np.empty(4))
+    with pytest.raises(TypeError, match="float64 array of 3"):
+        native.log_into(1 + 0j, 0j, np.empty(3, dtype=np.float32))
+    with pytest.raises((TypeError, BufferError, ValueError)):
+        native.log_into(1 + 0j, 0j, np.empty(6)[::2])  # not contiguous
+    frozen = np.empty(3)
+    frozen.flags.writeable = False
+    with pytest.raises((TypeError, BufferError, ValueError)):
+        native.log_into(1 + 0j, 0j, frozen)
+    assert native.log_into(1.0, 0j, np.empty(3)) is False  # not an exact complex
+
+
+def test_a_log_build_that_disagrees_is_not_used(monkeypatch: pytest.MonkeyPatch) -> None:
+    """so3 checks the compiled log on fixed hard cases at import; one ulp off (as a fused
+    multiply-add gives) and it warns and keeps the Python formulas."""
+
+    class OffByOneUlp:
+        @staticmethod
+        def log_into(a: complex, b: complex, out: np.ndarray) -> bool:
+            _log_single_into(a, b, out)
+            out[0] = np.nextafter(out[0], np.inf)
+            return True
+
+    monkeypatch.setattr(so3_module, "native_module", lambda: OffByOneUlp)
+    with pytest.warns(RuntimeWarning, match="SO3.log uses its Python formulas"):
+        assert so3_module._native_log() is _log_single_into
+    monkeypatch.setattr(so3_module, "native_module", lambda: None)
+    assert so3_module._native_log() is _log_single_into
