@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import os
 import threading
+import warnings
 from typing import Any
 
 import numpy as np
@@ -91,6 +92,14 @@ def native_module() -> Any:
     try:
         from se2sim.lie import _native
     except ImportError:
+        return None
+    if float("5e-324") * 1.0 == 0.0:  # (at run time: a constant would be folded)
+        # a build with -funsafe-math-optimizations links crtfastmath, which makes the whole
+        # process flush subnormal numbers to zero when the extension loads (red team)
+        warnings.warn("se2sim.lie._native was built with unsafe math: loading it made this "
+                      "process flush subnormal numbers to zero; se2sim uses its Python "
+                      "formulas (rebuild without -ffast-math / -funsafe-math-optimizations)",
+                      RuntimeWarning, stacklevel=3)
         return None
     return _native
 

@@ -426,3 +426,26 @@ def test_a_log_build_that_disagrees_is_not_used(monkeypatch: pytest.MonkeyPatch)
         assert so3_module._native_log() is _log_single_into
     monkeypatch.setattr(so3_module, "native_module", lambda: None)
     assert so3_module._native_log() is _log_single_into
+
+
+def test_a_build_that_flushes_subnormals_is_not_used(monkeypatch: pytest.MonkeyPatch) -> None:
+    """(Red team: a -funsafe-math-optimizations build links crtfastmath, and loading it sets
+    the process to flush subnormals to zero; so3's check cannot see that, as Python flushes
+    alike.) native_module() tests a subnormal product after the import and declines."""
+    import builtins
+
+    from se2sim.lie import _common
+
+    real_float = builtins.float
+
+    def flushing_float(x: object = 0.0) -> float:
+        value = real_float(x)  # type: ignore[arg-type]
+        return 0.0 if x == "5e-324" else value
+
+    monkeypatch.delenv("SE2SIM_PURE_PYTHON", raising=False)
+    monkeypatch.setattr(_common, "float", flushing_float, raising=False)
+    with pytest.warns(RuntimeWarning, match="flush subnormal numbers to zero"):
+        assert _common.native_module() is None
+    monkeypatch.undo()
+    if native is not None and not PURE:
+        assert _common.native_module() is native
