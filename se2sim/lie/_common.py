@@ -29,6 +29,7 @@ __all__ = [
     "FloatOrArray",
     "Scalar",
     "angle_of",
+    "compiled_or_python",
     "complex_to_points",
     "compose_batch",
     "exp_batch",
@@ -102,6 +103,17 @@ def native_module() -> Any:
                       RuntimeWarning, stacklevel=3)
         return None
     return _native
+
+
+def compiled_or_python(compiled: Any, python: Any, agrees: bool, what: str) -> Any:
+    """``compiled`` where it gave the Python formulas' bits on its import-time cases, else
+    ``python``, warning that ``what`` uses its Python formulas."""
+    if agrees:
+        return compiled
+    warnings.warn("se2sim.lie._native was built with other floating-point rules than "
+                  f"Python's (fused multiply-add?): {what} uses its Python formulas",
+                  RuntimeWarning, stacklevel=3)
+    return python
 
 
 def unit_from_angle(theta: Any) -> Scalar:

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 import struct
-import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -39,6 +38,7 @@ from se2sim.lie import _se3_kernels as k
 from se2sim.lie import checks as v
 from se2sim.lie._common import (
     FloatOrArray,
+    compiled_or_python,
     freeze,
     native_module,
     not_equal,
@@ -539,12 +539,8 @@ def _native_compose() -> Any:
     if _native is None:
         return _compose_single
     _native.bind(SE3)
-    if not _agrees(_native.compose):
-        warnings.warn("se2sim.lie._native was built with other floating-point rules than "
-                      "Python's (fused multiply-add?): SE3 @ SE3 uses its Python formulas",
-                      RuntimeWarning, stacklevel=2)
-        return _compose_single
-    return _native.compose
+    return compiled_or_python(_native.compose, _compose_single, _agrees(_native.compose),
+                              "SE3 @ SE3")
 
 
 _compose = _native_compose()

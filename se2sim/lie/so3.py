@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import math
 import struct
-import warnings
 from collections.abc import Iterator, Sequence
 from typing import Any
 
@@ -38,6 +37,7 @@ from se2sim.lie import _rot3
 from se2sim.lie import checks as v
 from se2sim.lie._common import (
     FloatOrArray,
+    compiled_or_python,
     freeze,
     native_module,
     not_equal,
@@ -522,17 +522,15 @@ def _native_log() -> Any:
     native = native_module()
     if native is None:
         return _log_single_into
-    out, want = np.empty(3), np.empty(3)
-    for a, b in _LOG_CHECKS:
+    def agrees(a: complex, b: complex) -> bool:
+        out, want = np.empty(3), np.empty(3)
         if not native.log_into(a, b, out):
-            continue
+            return True  # (left to Python)
         _log_single_into(a, b, want)
-        if out.tobytes() != want.tobytes():
-            warnings.warn("se2sim.lie._native was built with other floating-point rules than "
-                          "Python's: SO3.log uses its Python formulas", RuntimeWarning,
-                          stacklevel=2)
-            return _log_single_into
-    return native.log_into
+        return out.tobytes() == want.tobytes()
+
+    return compiled_or_python(native.log_into, _log_single_into,
+                              all(agrees(a, b) for a, b in _LOG_CHECKS), "SO3.log")
 
 
 # angles 0, 1e-12, 1e-9, ~1, π − 1e-9, π (w = ±0) about tilted axes, and non-unit ones
